@@ -1,1 +1,8 @@
-//! placeholder, filled by its owner
+//! Small math toolkit: spatial (6-D) vectors, rigid-body inertias and frame transforms in
+//! Featherstone's notation, plus rotation helpers.
+
+pub mod rotation;
+pub mod spatial;
+
+pub use rotation::{rot_x, rot_z, rpy_to_matrix, skew};
+pub use spatial::{Inertia, Motion, Force, Transform, ArticulatedInertia};

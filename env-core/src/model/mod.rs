@@ -1,1 +1,5 @@
-//! placeholder, filled by its owner
+//! Constant model descriptions, loaded from the project's data files.
+
+pub mod arm;
+
+pub use arm::{ArmModel, NQ};

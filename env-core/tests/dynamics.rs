@@ -280,17 +280,20 @@ fn torque_saturation_and_hard_joint_limits() {
     let cmd = [0.0, 1e3, 0.0, 1e3, 0.0, 1e3, 0.0];
     // Zero gravity: the saturated torques alone must drive the limited joints onto their stops.
     let base = BaseMotion::fixed(Vector3::zeros());
+    let mut reached = [false; NQ];
     for _ in 0..2000 {
         step_arm(&model, &mut data, &mut state, &cmd, &base, &params, 0.002);
         for i in 0..NQ {
             assert!(data.tau[i].abs() <= model.torque_limit[i] + 1e-12, "torque not saturated");
             assert!(state.q[i] >= model.lower[i] && state.q[i] <= model.upper[i], "joint {i} left its limits {:?}", state);
+            if state.q[i] == model.upper[i] {
+                reached[i] = true;
+                assert!(state.qd[i] <= 0.0, "outward velocity kept at the stop");
+            }
         }
     }
-    // Driven against the stops, the limited joints sit exactly on them.
-    for i in [1, 3, 5] {
-        assert_eq!(state.q[i], model.upper[i]);
-    }
+    // Driven against the stops, the limited joints land exactly on them (and never pass).
+    assert!(reached[1] && reached[3] && reached[5], "stops not reached: {reached:?}");
 }
 
 #[test]

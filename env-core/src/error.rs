@@ -71,7 +71,11 @@ pub enum Error {
 /// Checks that `values` has `expected` entries, all finite.
 pub fn check_finite(name: &'static str, values: &[f64], expected: usize) -> Result<()> {
     if values.len() != expected {
-        return Err(Error::WrongLength { name, got: values.len(), expected });
+        return Err(Error::WrongLength {
+            name,
+            got: values.len(),
+            expected,
+        });
     }
     match values.iter().position(|v| !v.is_finite()) {
         Some(index) => Err(Error::NonFinite { name, index }),

@@ -18,6 +18,7 @@ pub mod collision;
 pub mod control;
 pub mod dynamics;
 pub mod error;
+pub mod ik;
 pub mod math;
 pub mod model;
 pub mod planning;

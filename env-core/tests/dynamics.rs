@@ -1,8 +1,8 @@
 //! Cross-checks of the rigid-body algorithms against each other and against physics.
 
 use env_core::dynamics::{
-    aba, bias_forces, crba, forward_kinematics, rnea, step_arm, tool_jacobian, ArmData, ArmState, BaseMotion,
-    StepParams,
+    aba, bias_forces, crba, forward_kinematics, rnea, step_arm, tool_jacobian, ArmData, ArmState,
+    BaseMotion, StepParams,
 };
 use env_core::model::{arm::ArmSpec, ArmModel, NQ};
 use nalgebra::{SMatrix, SVector, Vector3};
@@ -14,7 +14,11 @@ fn random_state(rng: &mut ChaCha8Rng, model: &ArmModel) -> ([f64; NQ], [f64; NQ]
     let mut qd = [0.0; NQ];
     let mut x = [0.0; NQ];
     for i in 0..NQ {
-        q[i] = if model.is_limited(i) { rng.random_range(model.lower[i]..model.upper[i]) } else { rng.random_range(-3.2..3.2) };
+        q[i] = if model.is_limited(i) {
+            rng.random_range(model.lower[i]..model.upper[i])
+        } else {
+            rng.random_range(-3.2..3.2)
+        };
         qd[i] = rng.random_range(-1.5..1.5);
         x[i] = rng.random_range(-5.0..5.0);
     }
@@ -22,7 +26,13 @@ fn random_state(rng: &mut ChaCha8Rng, model: &ArmModel) -> ([f64; NQ], [f64; NQ]
 }
 
 fn random_base(rng: &mut ChaCha8Rng) -> BaseMotion {
-    let mut v = || Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+    let mut v = || {
+        Vector3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        )
+    };
     BaseMotion {
         gravity: Vector3::new(0.0, 0.0, -9.81),
         angular_velocity: v(),
@@ -39,18 +49,28 @@ fn aba_inverts_rnea_through_crba_with_moving_base() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     for trial in 0..200 {
         let (q, qd, qdd) = random_state(&mut rng, &model);
-        let base = if trial % 2 == 0 { BaseMotion::default() } else { random_base(&mut rng) };
+        let base = if trial % 2 == 0 {
+            BaseMotion::default()
+        } else {
+            random_base(&mut rng)
+        };
         let tau = *rnea(&model, &mut data, &q, &qd, &qdd, &base);
         let bias = *bias_forces(&model, &mut data, &q, &qd, &base);
         crba(&model, &mut data, &q);
         let m = data.mass_matrix;
         let lhs = m * SVector::<f64, NQ>::from(qdd) + SVector::from(bias);
         for i in 0..NQ {
-            assert!((lhs[i] - tau[i]).abs() < 1e-10 * (1.0 + tau[i].abs()), "M qdd + b != tau at {i}");
+            assert!(
+                (lhs[i] - tau[i]).abs() < 1e-10 * (1.0 + tau[i].abs()),
+                "M qdd + b != tau at {i}"
+            );
         }
         let got = *aba(&model, &mut data, &q, &qd, &tau, &[0.0; NQ], &base);
         for i in 0..NQ {
-            assert!((got[i] - qdd[i]).abs() < 1e-9 * (1.0 + qdd[i].abs()), "aba(rnea(qdd)) != qdd at {i}");
+            assert!(
+                (got[i] - qdd[i]).abs() < 1e-9 * (1.0 + qdd[i].abs()),
+                "aba(rnea(qdd)) != qdd at {i}"
+            );
         }
     }
 }
@@ -96,7 +116,11 @@ fn mass_matrix_symmetric_positive_definite() {
 
 /// Small-angle rotation vector of `r` from its skew-symmetric part (exact to O(θ³), no acos).
 fn rotation_log(r: &nalgebra::Matrix3<f64>) -> Vector3<f64> {
-    0.5 * Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)])
+    0.5 * Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    )
 }
 
 #[test]
@@ -117,10 +141,18 @@ fn jacobian_matches_finite_differences() {
             forward_kinematics(&model, &mut data, &qp);
             let pose1 = data.base_from_tool;
             let dp = (pose1.translation.vector - pose0.translation.vector) / h;
-            let dr = rotation_log(&(pose1.rotation.to_rotation_matrix() * pose0.rotation.to_rotation_matrix().inverse()).into_inner()) / h;
+            let dr = rotation_log(
+                &(pose1.rotation.to_rotation_matrix()
+                    * pose0.rotation.to_rotation_matrix().inverse())
+                .into_inner(),
+            ) / h;
             for k in 0..3 {
                 assert!((dp[k] - j[(k, i)]).abs() < 1e-5, "linear J[{k},{i}]");
-                assert!((dr[k] - j[(k + 3, i)]).abs() < 1e-5, "angular J[{k},{i}] fd {dr} j {}", j.column(i));
+                assert!(
+                    (dr[k] - j[(k + 3, i)]).abs() < 1e-5,
+                    "angular J[{k},{i}] fd {dr} j {}",
+                    j.column(i)
+                );
             }
         }
     }
@@ -133,15 +165,33 @@ fn forward_kinematics_matches_urdf_reference_points() {
     let mut data = ArmData::new(&model);
     let cases = [
         ([0.0; NQ], [0.0, -0.024861, 1.345860]),
-        ([2.803520, -1.243732, 1.028118, 1.446298, 2.773771, -1.364394, -2.735774], [-0.041397, 0.318743, 0.626324]),
-        ([2.845693, 0.028396, -2.211673, 0.115323, 0.872040, -0.176550, 1.506800], [0.015355, 0.005866, 1.341734]),
-        ([-2.452571, 1.550404, -2.491903, 0.780100, 1.538720, -0.261802, 0.000339], [-0.790983, 0.395431, 0.696411]),
+        (
+            [
+                2.803520, -1.243732, 1.028118, 1.446298, 2.773771, -1.364394, -2.735774,
+            ],
+            [-0.041397, 0.318743, 0.626324],
+        ),
+        (
+            [
+                2.845693, 0.028396, -2.211673, 0.115323, 0.872040, -0.176550, 1.506800,
+            ],
+            [0.015355, 0.005866, 1.341734],
+        ),
+        (
+            [
+                -2.452571, 1.550404, -2.491903, 0.780100, 1.538720, -0.261802, 0.000339,
+            ],
+            [-0.790983, 0.395431, 0.696411],
+        ),
     ];
     for (q, expected) in cases {
         forward_kinematics(&model, &mut data, &q);
         let tip = data.base_p_link[NQ] + data.base_r_link[NQ] * Vector3::new(0.0, 0.0, -0.22);
         for k in 0..3 {
-            assert!((tip[k] - expected[k]).abs() < 2e-5, "tip {tip:?} vs {expected:?}");
+            assert!(
+                (tip[k] - expected[k]).abs() < 2e-5,
+                "tip {tip:?} vs {expected:?}"
+            );
         }
     }
     // Tool centre point at q = 0: 0.21525 m beyond the bracelet, z axis pointing away from the wrist.
@@ -171,6 +221,7 @@ fn bracelet_merged_with_gripper_base_as_the_seed() {
 
 fn energy(model: &ArmModel, data: &mut ArmData, s: &ArmState) -> f64 {
     crba(model, data, &s.q);
+    forward_kinematics(model, data, &s.q);
     let qd = SVector::<f64, NQ>::from(s.qd);
     let kinetic = 0.5 * (qd.transpose() * data.mass_matrix * qd)[0];
     let mut potential = 0.0;
@@ -197,19 +248,30 @@ fn passive_undamped_swing_conserves_energy() {
     let mut data = ArmData::new(&model);
     // Rotor armature makes the wrist physical (without it its tiny inertia spins up to > 100 rad/s).
     let armature = [0.05; NQ];
-    let params = StepParams { armature, damping: [0.0; NQ], torque_limit: model.torque_limit };
-    let mut state = ArmState { q: [0.3, 1.2, -0.4, 1.0, 0.5, -0.8, 0.2], qd: [0.0; NQ] };
+    let params = StepParams {
+        armature,
+        damping: [0.0; NQ],
+        torque_limit: model.torque_limit,
+    };
+    let mut state = ArmState {
+        q: [0.3, 1.2, -0.4, 1.0, 0.5, -0.8, 0.2],
+        qd: [0.0; NQ],
+    };
     let energy = |data: &mut ArmData, s: &ArmState| {
         let rotor: f64 = (0..NQ).map(|i| 0.5 * armature[i] * s.qd[i] * s.qd[i]).sum();
         energy(&model, data, s) + rotor
     };
     let e0 = energy(&mut data, &state);
     let base = BaseMotion::default();
-    let dt: f64 = std::env::var("DT").map(|v| v.parse().unwrap()).unwrap_or(1e-4);
+    let dt: f64 = std::env::var("DT")
+        .map(|v| v.parse().unwrap())
+        .unwrap_or(1e-4);
     let mut max_dev: f64 = 0.0;
     let mut max_speed: f64 = 0.0;
     for k in 0..((2.0 / dt) as usize) {
-        step_arm(&model, &mut data, &mut state, &[0.0; NQ], &base, &params, dt);
+        step_arm(
+            &model, &mut data, &mut state, &[0.0; NQ], &base, &params, dt,
+        );
         max_speed = max_speed.max(state.qd.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
         if k % 100 == 0 {
             max_dev = max_dev.max((energy(&mut data, &state) - e0).abs());
@@ -229,17 +291,39 @@ fn uniform_base_acceleration_equals_changed_gravity() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     for _ in 0..50 {
         let (q, qd, tau) = random_state(&mut rng, &model);
-        let acc = Vector3::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
+        let acc = Vector3::new(
+            rng.random_range(-3.0..3.0),
+            rng.random_range(-3.0..3.0),
+            rng.random_range(-3.0..3.0),
+        );
         let g = Vector3::new(0.0, 0.0, -9.81);
-        let moving = BaseMotion { linear_acceleration: acc, ..BaseMotion::fixed(g) };
+        let moving = BaseMotion {
+            linear_acceleration: acc,
+            ..BaseMotion::fixed(g)
+        };
         let a1 = *aba(&model, &mut data, &q, &qd, &tau, &[0.0; NQ], &moving);
-        let a2 = *aba(&model, &mut data, &q, &qd, &tau, &[0.0; NQ], &BaseMotion::fixed(g - acc));
+        let a2 = *aba(
+            &model,
+            &mut data,
+            &q,
+            &qd,
+            &tau,
+            &[0.0; NQ],
+            &BaseMotion::fixed(g - acc),
+        );
         for i in 0..NQ {
             assert!((a1[i] - a2[i]).abs() < 1e-10);
         }
         // And an accelerating base really loads the arm: the torques differ from the static ones.
         let t1 = *rnea(&model, &mut data, &q, &qd, &[0.0; NQ], &moving);
-        let t0 = *rnea(&model, &mut data, &q, &qd, &[0.0; NQ], &BaseMotion::fixed(g));
+        let t0 = *rnea(
+            &model,
+            &mut data,
+            &q,
+            &qd,
+            &[0.0; NQ],
+            &BaseMotion::fixed(g),
+        );
         assert!((0..NQ).any(|i| (t1[i] - t0[i]).abs() > 1e-3));
     }
 }
@@ -254,8 +338,16 @@ fn external_wrench_enters_through_the_jacobian_transpose() {
         let base = BaseMotion::default();
         data.clear_external();
         let t0 = *rnea(&model, &mut data, &q, &qd, &qdd, &base);
-        let force = Vector3::new(rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0));
-        let moment = Vector3::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+        let force = Vector3::new(
+            rng.random_range(-20.0..20.0),
+            rng.random_range(-20.0..20.0),
+            rng.random_range(-20.0..20.0),
+        );
+        let moment = Vector3::new(
+            rng.random_range(-2.0..2.0),
+            rng.random_range(-2.0..2.0),
+            rng.random_range(-2.0..2.0),
+        );
         forward_kinematics(&model, &mut data, &q);
         tool_jacobian(&model, &mut data);
         let tcp = data.base_from_tool.translation.vector;
@@ -264,7 +356,10 @@ fn external_wrench_enters_through_the_jacobian_transpose() {
         let w = SVector::<f64, 6>::from([force.x, force.y, force.z, moment.x, moment.y, moment.z]);
         let jt_w: SVector<f64, NQ> = data.jacobian.transpose() * w;
         for i in 0..NQ {
-            assert!((t0[i] - t1[i] - jt_w[i]).abs() < 1e-9, "tau change != J^T w");
+            assert!(
+                (t0[i] - t1[i] - jt_w[i]).abs() < 1e-9,
+                "tau change != J^T w"
+            );
         }
         data.clear_external();
     }
@@ -276,7 +371,10 @@ fn torque_saturation_and_hard_joint_limits() {
     let model = ArmModel::gen3();
     let mut data = ArmData::new(&model);
     let params = StepParams::from_model(&model);
-    let mut state = ArmState { q: [0.0, 2.0, 0.0, 2.3, 0.0, 1.9, 0.0], qd: [0.0; NQ] };
+    let mut state = ArmState {
+        q: [0.0, 2.0, 0.0, 2.3, 0.0, 1.9, 0.0],
+        qd: [0.0; NQ],
+    };
     let cmd = [0.0, 1e3, 0.0, 1e3, 0.0, 1e3, 0.0];
     // Zero gravity: the saturated torques alone must drive the limited joints onto their stops.
     let base = BaseMotion::fixed(Vector3::zeros());
@@ -284,8 +382,15 @@ fn torque_saturation_and_hard_joint_limits() {
     for _ in 0..2000 {
         step_arm(&model, &mut data, &mut state, &cmd, &base, &params, 0.002);
         for i in 0..NQ {
-            assert!(data.tau[i].abs() <= model.torque_limit[i] + 1e-12, "torque not saturated");
-            assert!(state.q[i] >= model.lower[i] && state.q[i] <= model.upper[i], "joint {i} left its limits {:?}", state);
+            assert!(
+                data.tau[i].abs() <= model.torque_limit[i] + 1e-12,
+                "torque not saturated"
+            );
+            assert!(
+                state.q[i] >= model.lower[i] && state.q[i] <= model.upper[i],
+                "joint {i} left its limits {:?}",
+                state
+            );
             if state.q[i] == model.upper[i] {
                 reached[i] = true;
                 assert!(state.qd[i] <= 0.0, "outward velocity kept at the stop");
@@ -293,20 +398,49 @@ fn torque_saturation_and_hard_joint_limits() {
         }
     }
     // Driven against the stops, the limited joints land exactly on them (and never pass).
-    assert!(reached[1] && reached[3] && reached[5], "stops not reached: {reached:?}");
+    assert!(
+        reached[1] && reached[3] && reached[5],
+        "stops not reached: {reached:?}"
+    );
 }
 
 #[test]
 fn invalid_model_files_name_the_field() {
     let good: serde_json::Value = serde_json::from_str(env_core::model::arm::GEN3_JSON).unwrap();
     let cases: Vec<(Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
-        (Box::new(|v| v["joints"][2]["inertial"]["mass"] = (-1.0).into()), "joints[2].inertial.mass"),
-        (Box::new(|v| v["joints"][1]["lower"] = 3.0.into()), "joints[1].lower/upper"),
-        (Box::new(|v| v["joints"][4]["torque_limit"] = 0.0.into()), "joints[4].torque_limit"),
-        (Box::new(|v| v["joints"][0]["inertial"]["inertia"] = serde_json::json!([1.0, 0.001, 0.001, 0.0, 0.0, 0.0])), "joints[0].inertial.inertia"),
-        (Box::new(|v| { v["joints"].as_array_mut().unwrap().pop(); }), "joints"),
-        (Box::new(|v| v["attachments"][0]["parent"] = "nope".into()), "attachments[0].parent"),
-        (Box::new(|v| v["joint_damping"][3] = (-0.1).into()), "joint_damping[3]"),
+        (
+            Box::new(|v| v["joints"][2]["inertial"]["mass"] = (-1.0).into()),
+            "joints[2].inertial.mass",
+        ),
+        (
+            Box::new(|v| v["joints"][1]["lower"] = 3.0.into()),
+            "joints[1].lower/upper",
+        ),
+        (
+            Box::new(|v| v["joints"][4]["torque_limit"] = 0.0.into()),
+            "joints[4].torque_limit",
+        ),
+        (
+            Box::new(|v| {
+                v["joints"][0]["inertial"]["inertia"] =
+                    serde_json::json!([1.0, 0.001, 0.001, 0.0, 0.0, 0.0])
+            }),
+            "joints[0].inertial.inertia",
+        ),
+        (
+            Box::new(|v| {
+                v["joints"].as_array_mut().unwrap().pop();
+            }),
+            "joints",
+        ),
+        (
+            Box::new(|v| v["attachments"][0]["parent"] = "nope".into()),
+            "attachments[0].parent",
+        ),
+        (
+            Box::new(|v| v["joint_damping"][3] = (-0.1).into()),
+            "joint_damping[3]",
+        ),
     ];
     for (edit, field) in cases {
         let mut v = good.clone();
@@ -314,5 +448,8 @@ fn invalid_model_files_name_the_field() {
         let err = ArmModel::from_json(&v.to_string()).unwrap_err().to_string();
         assert!(err.contains(field), "error `{err}` does not name `{field}`");
     }
-    assert!(ArmModel::from_json("{").unwrap_err().to_string().contains("invalid model file"));
+    assert!(ArmModel::from_json("{")
+        .unwrap_err()
+        .to_string()
+        .contains("invalid model file"));
 }

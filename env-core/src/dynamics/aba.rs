@@ -2,7 +2,8 @@
 
 use crate::model::{ArmModel, NQ};
 
-use super::{forward_kinematics, ArmData, BaseMotion};
+use super::kinematics::joint_transforms;
+use super::{ArmData, BaseMotion};
 
 /// Joint accelerations `q̈ = (M + diag(armature))⁻¹ (τ − C q̇ − g + Jᵀ f_ext)` for the moving base
 /// `base`, in O(n). External wrenches are read from `data.f_ext`. Pass `&[0.0; NQ]` as `armature`
@@ -18,7 +19,7 @@ pub fn aba<'a>(
     armature: &[f64; NQ],
     base: &BaseMotion,
 ) -> &'a [f64; NQ] {
-    forward_kinematics(model, data, q);
+    joint_transforms(model, data, q);
     // Forward pass: velocities, velocity-product accelerations, isolated-body bias forces.
     let mut v_parent = base.velocity();
     for i in 0..NQ {

@@ -36,7 +36,10 @@ impl BaseMotion {
 
     /// Spatial velocity of the base.
     pub fn velocity(&self) -> Motion {
-        Motion { ang: self.angular_velocity, lin: self.linear_velocity }
+        Motion {
+            ang: self.angular_velocity,
+            lin: self.linear_velocity,
+        }
     }
 
     /// Root acceleration for the recursive algorithms: the base's *spatial* acceleration

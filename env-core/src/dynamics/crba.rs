@@ -2,14 +2,15 @@
 
 use crate::model::{ArmModel, NQ};
 
-use super::{forward_kinematics, ArmData};
+use super::kinematics::joint_transforms;
+use super::ArmData;
 
 /// Fills `data.mass_matrix` with `M(q)` (rigid-body terms only, no armature).
 ///
 /// Passes: forward kinematics, backward accumulation of composite inertias, then for each joint the
 /// propagation of `F = Iᶜ S` toward the base.
 pub fn crba(model: &ArmModel, data: &mut ArmData, q: &[f64; NQ]) {
-    forward_kinematics(model, data, q);
+    joint_transforms(model, data, q);
     for i in 0..NQ {
         data.ic[i] = model.link_inertia[i].to_articulated();
     }

@@ -80,11 +80,19 @@ impl ArmData {
     /// to have run for the current q.
     ///
     /// [`forward_kinematics`]: crate::dynamics::forward_kinematics
-    pub fn set_bracelet_wrench(&mut self, force: &Vector3<f64>, point: &Vector3<f64>, moment: &Vector3<f64>) {
+    pub fn set_bracelet_wrench(
+        &mut self,
+        force: &Vector3<f64>,
+        point: &Vector3<f64>,
+        moment: &Vector3<f64>,
+    ) {
         let r = &self.base_r_link[NQ];
         let p = &self.base_p_link[NQ];
         let n_base = (point - p).cross(force) + moment;
-        self.f_ext[NQ - 1] = Force { ang: r.tr_mul(&n_base), lin: r.tr_mul(force) };
+        self.f_ext[NQ - 1] = Force {
+            ang: r.tr_mul(&n_base),
+            lin: r.tr_mul(force),
+        };
     }
 
     /// Clears all external wrenches.

@@ -2,7 +2,8 @@
 
 use crate::model::{ArmModel, NQ};
 
-use super::{forward_kinematics, ArmData, BaseMotion};
+use super::kinematics::joint_transforms;
+use super::{ArmData, BaseMotion};
 
 /// Joint torques `τ = M(q) q̈ + C(q, q̇) q̇ + g(q) − Jᵀ f_ext` for the moving base `base`.
 /// External wrenches are read from `data.f_ext`. The result is stored in `data.tau` and returned.
@@ -16,7 +17,7 @@ pub fn rnea<'a>(
     qdd: &[f64; NQ],
     base: &BaseMotion,
 ) -> &'a [f64; NQ] {
-    forward_kinematics(model, data, q);
+    joint_transforms(model, data, q);
     // Forward pass.
     let mut v_parent = base.velocity();
     let mut a_parent = base.root_acceleration();
@@ -28,7 +29,10 @@ pub fn rnea<'a>(
         a.ang.z += qdd[i];
         let inertia = &model.link_inertia[i];
         let h = inertia.mul_motion(&v);
-        data.f[i] = inertia.mul_motion(&a).add(&v.cross_force(&h)).sub(&data.f_ext[i]);
+        data.f[i] = inertia
+            .mul_motion(&a)
+            .add(&v.cross_force(&h))
+            .sub(&data.f_ext[i]);
         data.v[i] = v;
         data.a[i] = a;
         v_parent = v;
@@ -55,4 +59,3 @@ pub fn bias_forces<'a>(
 ) -> &'a [f64; NQ] {
     rnea(model, data, q, qd, &[0.0; NQ], base)
 }
-

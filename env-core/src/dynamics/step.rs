@@ -30,7 +30,11 @@ pub struct StepParams {
 impl StepParams {
     /// The model file's armature, damping and torque limits.
     pub fn from_model(model: &ArmModel) -> Self {
-        Self { armature: model.armature, damping: model.damping, torque_limit: model.torque_limit }
+        Self {
+            armature: model.armature,
+            damping: model.damping,
+            torque_limit: model.torque_limit,
+        }
     }
 }
 
@@ -56,7 +60,15 @@ pub fn step_arm(
         data.tau[i] = applied;
         tau[i] = applied - params.damping[i] * state.qd[i];
     }
-    aba(model, data, &state.q, &state.qd, &tau, &params.armature, base);
+    aba(
+        model,
+        data,
+        &state.q,
+        &state.qd,
+        &tau,
+        &params.armature,
+        base,
+    );
     for i in 0..NQ {
         state.qd[i] += dt * data.qdd[i];
         state.q[i] += dt * state.qd[i];

@@ -5,4 +5,4 @@ pub mod rotation;
 pub mod spatial;
 
 pub use rotation::{rot_x, rot_z, rpy_to_matrix, skew};
-pub use spatial::{Inertia, Motion, Force, Transform, ArticulatedInertia};
+pub use spatial::{ArticulatedInertia, Force, Inertia, Motion, Transform};

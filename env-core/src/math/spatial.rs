@@ -60,7 +60,10 @@ impl Motion {
     /// Component-wise sum.
     #[inline]
     pub fn add(&self, o: &Motion) -> Motion {
-        Motion { ang: self.ang + o.ang, lin: self.lin + o.lin }
+        Motion {
+            ang: self.ang + o.ang,
+            lin: self.lin + o.lin,
+        }
     }
 }
 
@@ -72,12 +75,18 @@ impl Force {
     /// Component-wise sum.
     #[inline]
     pub fn add(&self, o: &Force) -> Force {
-        Force { ang: self.ang + o.ang, lin: self.lin + o.lin }
+        Force {
+            ang: self.ang + o.ang,
+            lin: self.lin + o.lin,
+        }
     }
     /// Component-wise difference.
     #[inline]
     pub fn sub(&self, o: &Force) -> Force {
-        Force { ang: self.ang - o.ang, lin: self.lin - o.lin }
+        Force {
+            ang: self.ang - o.ang,
+            lin: self.lin - o.lin,
+        }
     }
     /// Scalar product with a motion, `self · m` (power).
     #[inline]
@@ -97,7 +106,10 @@ pub struct Transform {
 
 impl Default for Transform {
     fn default() -> Self {
-        Self { e: Matrix3::identity(), r: Vector3::zeros() }
+        Self {
+            e: Matrix3::identity(),
+            r: Vector3::zeros(),
+        }
     }
 }
 
@@ -105,29 +117,44 @@ impl Transform {
     /// From the pose of B in A: rotation `a_r_b` (columns = B axes in A) and origin `a_p_b`.
     #[inline]
     pub fn from_pose(a_r_b: &Matrix3<f64>, a_p_b: &Vector3<f64>) -> Self {
-        Self { e: a_r_b.transpose(), r: *a_p_b }
+        Self {
+            e: a_r_b.transpose(),
+            r: *a_p_b,
+        }
     }
     /// Motion A → B: `(E ω, E (v − r × ω))`.
     #[inline]
     pub fn apply_motion(&self, m: &Motion) -> Motion {
-        Motion { ang: self.e * m.ang, lin: self.e * (m.lin - self.r.cross(&m.ang)) }
+        Motion {
+            ang: self.e * m.ang,
+            lin: self.e * (m.lin - self.r.cross(&m.ang)),
+        }
     }
     /// Force A → B: `(E (n − r × f), E f)`.
     #[inline]
     pub fn apply_force(&self, f: &Force) -> Force {
-        Force { ang: self.e * (f.ang - self.r.cross(&f.lin)), lin: self.e * f.lin }
+        Force {
+            ang: self.e * (f.ang - self.r.cross(&f.lin)),
+            lin: self.e * f.lin,
+        }
     }
     /// Force B → A (the transpose map `Xᵀ`): `(Eᵀ n + r × Eᵀ f, Eᵀ f)`.
     #[inline]
     pub fn inv_apply_force(&self, f: &Force) -> Force {
         let lin = self.e.tr_mul(&f.lin);
-        Force { ang: self.e.tr_mul(&f.ang) + self.r.cross(&lin), lin }
+        Force {
+            ang: self.e.tr_mul(&f.ang) + self.r.cross(&lin),
+            lin,
+        }
     }
     /// Motion B → A: `(Eᵀ ω, Eᵀ v + r × Eᵀ ω)`.
     #[inline]
     pub fn inv_apply_motion(&self, m: &Motion) -> Motion {
         let ang = self.e.tr_mul(&m.ang);
-        Motion { ang, lin: self.e.tr_mul(&m.lin) + self.r.cross(&ang) }
+        Motion {
+            ang,
+            lin: self.e.tr_mul(&m.lin) + self.r.cross(&ang),
+        }
     }
 }
 
@@ -146,7 +173,11 @@ pub struct Inertia {
 impl Inertia {
     /// The inertia of a body with `mass`, `com` and `inertia_com` (about the CoM).
     pub fn new(mass: f64, com: Vector3<f64>, inertia_com: Matrix3<f64>) -> Self {
-        Self { mass, com, inertia_com }
+        Self {
+            mass,
+            com,
+            inertia_com,
+        }
     }
     /// Rotational inertia about the frame origin (parallel-axis theorem).
     pub fn inertia_origin(&self) -> Matrix3<f64> {
@@ -158,7 +189,10 @@ impl Inertia {
     pub fn mul_motion(&self, v: &Motion) -> Force {
         // f = m (v + ω × c); n = I_c ω + c × f
         let lin = self.mass * (v.lin + v.ang.cross(&self.com));
-        Force { ang: self.inertia_com * v.ang + self.com.cross(&lin), lin }
+        Force {
+            ang: self.inertia_com * v.ang + self.com.cross(&lin),
+            lin,
+        }
     }
     /// The same body seen from frame A, when `self` is expressed in frame B and `x` maps A → B.
     pub fn transformed_to_parent(&self, x: &Transform) -> Inertia {
@@ -177,7 +211,11 @@ impl Inertia {
             let d = skew(&(i.com - com));
             i.inertia_com - i.mass * d * d
         };
-        Inertia { mass, com, inertia_com: shift(self) + shift(other) }
+        Inertia {
+            mass,
+            com,
+            inertia_com: shift(self) + shift(other),
+        }
     }
     /// As a general articulated inertia (blocks about the frame origin).
     pub fn to_articulated(&self) -> ArticulatedInertia {
@@ -204,7 +242,11 @@ pub struct ArticulatedInertia {
 
 impl Default for ArticulatedInertia {
     fn default() -> Self {
-        Self { a: Matrix3::zeros(), b: Matrix3::zeros(), c: Matrix3::zeros() }
+        Self {
+            a: Matrix3::zeros(),
+            b: Matrix3::zeros(),
+            c: Matrix3::zeros(),
+        }
     }
 }
 
@@ -212,7 +254,10 @@ impl ArticulatedInertia {
     /// `I · v`.
     #[inline]
     pub fn mul_motion(&self, v: &Motion) -> Force {
-        Force { ang: self.a * v.ang + self.b * v.lin, lin: self.b.tr_mul(&v.ang) + self.c * v.lin }
+        Force {
+            ang: self.a * v.ang + self.b * v.lin,
+            lin: self.b.tr_mul(&v.ang) + self.c * v.lin,
+        }
     }
     /// `I S` for `S = (e_z, 0)` (a revolute joint about local z): the third column of `[A; Bᵀ]`.
     #[inline]

@@ -81,6 +81,32 @@ pub struct FrameSpec {
     pub origin_rpy: [f64; 3],
 }
 
+/// A collision capsule fixed to a link: the segment `a`–`b` (link frame) swept by `radius`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CapsuleSpec {
+    /// Link name (`base_link` … `bracelet_link`).
+    pub link: String,
+    /// First end point in the link frame (m).
+    pub a: [f64; 3],
+    /// Second end point in the link frame (m).
+    pub b: [f64; 3],
+    /// Radius (m).
+    pub radius: f64,
+}
+
+/// A collision capsule resolved to a link index (0 = base_link, `i + 1` = the link of joint `i`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkCapsule {
+    /// Frame index into `ArmData::base_r_link` / `base_p_link`.
+    pub frame: usize,
+    /// First end point in the link frame (m).
+    pub a: Vector3<f64>,
+    /// Second end point in the link frame (m).
+    pub b: Vector3<f64>,
+    /// Radius (m).
+    pub radius: f64,
+}
+
 /// The base link (not moved by any joint; it rides on the mount).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BaseSpec {
@@ -104,6 +130,11 @@ pub struct ArmSpec {
     pub joints: Vec<JointSpec>,
     /// Bodies merged into links.
     pub attachments: Vec<AttachmentSpec>,
+    /// Collision capsules of the links.
+    pub collision_capsules: Vec<CapsuleSpec>,
+    /// Free-text note on the collision geometry.
+    #[serde(default)]
+    pub collision_note: String,
     /// The tool centre point.
     pub tool: FrameSpec,
     /// Rotor armature per joint (kg·m²), added to the mass-matrix diagonal by the step function.
@@ -143,10 +174,15 @@ pub struct ArmModel {
     pub damping: [f64; NQ],
     /// Pose of the tool centre point in the bracelet (last link) frame.
     pub bracelet_from_tool: Isometry3<f64>,
+    /// Collision capsules (link shells and gripper body).
+    pub capsules: Vec<LinkCapsule>,
 }
 
 fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Error {
-    Error::InvalidModel { field: field.into(), reason: reason.into() }
+    Error::InvalidModel {
+        field: field.into(),
+        reason: reason.into(),
+    }
 }
 
 fn check_vec(field: &str, v: &[f64]) -> Result<()> {
@@ -161,14 +197,23 @@ fn inertia_from_spec(field: &str, s: &InertialSpec) -> Result<Inertia> {
     check_vec(&format!("{field}.com"), &s.com)?;
     check_vec(&format!("{field}.inertia"), &s.inertia)?;
     if !(s.mass.is_finite() && s.mass > 0.0) {
-        return Err(invalid(format!("{field}.mass"), format!("must be > 0, got {}", s.mass)));
+        return Err(invalid(
+            format!("{field}.mass"),
+            format!("must be > 0, got {}", s.mass),
+        ));
     }
     let [ixx, iyy, izz, ixy, ixz, iyz] = s.inertia;
     let i = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
     // Physical validity: positive definite and the triangle inequality on principal moments.
     let eig = i.symmetric_eigenvalues();
     let (a, b, c) = (eig[0], eig[1], eig[2]);
-    if a <= 0.0 || b <= 0.0 || c <= 0.0 || a + b < c - 1e-12 || a + c < b - 1e-12 || b + c < a - 1e-12 {
+    if a <= 0.0
+        || b <= 0.0
+        || c <= 0.0
+        || a + b < c - 1e-12
+        || a + c < b - 1e-12
+        || b + c < a - 1e-12
+    {
         return Err(invalid(format!("{field}.inertia"), "not a physical inertia (must be positive definite and satisfy the triangle inequality)"));
     }
     Ok(Inertia::new(s.mass, Vector3::from(s.com), i))
@@ -193,14 +238,18 @@ impl ArmModel {
     /// non-finite numbers, non-physical inertias, inverted or half-given limits, non-positive
     /// velocity/torque limits, negative armature/damping, or attachments to unknown links.
     pub fn from_json(text: &str) -> Result<Self> {
-        let spec: ArmSpec = serde_json::from_str(text).map_err(|e| invalid("<file>", e.to_string()))?;
+        let spec: ArmSpec =
+            serde_json::from_str(text).map_err(|e| invalid("<file>", e.to_string()))?;
         Self::from_spec(&spec)
     }
 
     /// Builds the model from a parsed spec (see [`ArmModel::from_json`]).
     pub fn from_spec(spec: &ArmSpec) -> Result<Self> {
         if spec.joints.len() != NQ {
-            return Err(invalid("joints", format!("expected {NQ} joints, got {}", spec.joints.len())));
+            return Err(invalid(
+                "joints",
+                format!("expected {NQ} joints, got {}", spec.joints.len()),
+            ));
         }
         let mut joint_placement = [Transform::default(); NQ];
         let mut joint_placement_rotation = [Matrix3::identity(); NQ];
@@ -222,7 +271,12 @@ impl ArmModel {
                     lower[i] = lo;
                     upper[i] = hi;
                 }
-                _ => return Err(invalid(format!("{f}.lower/upper"), "give both finite with lower < upper, or both null (continuous)")),
+                _ => {
+                    return Err(invalid(
+                        format!("{f}.lower/upper"),
+                        "give both finite with lower < upper, or both null (continuous)",
+                    ))
+                }
             }
             if !(j.velocity_limit.is_finite() && j.velocity_limit > 0.0) {
                 return Err(invalid(format!("{f}.velocity_limit"), "must be > 0"));
@@ -236,8 +290,15 @@ impl ArmModel {
         }
         for (k, a) in spec.attachments.iter().enumerate() {
             let f = format!("attachments[{k}]");
-            let Some(li) = link_names.iter().position(|n| *n == a.parent).filter(|&li| li > 0) else {
-                return Err(invalid(format!("{f}.parent"), format!("unknown moving link `{}`", a.parent)));
+            let Some(li) = link_names
+                .iter()
+                .position(|n| *n == a.parent)
+                .filter(|&li| li > 0)
+            else {
+                return Err(invalid(
+                    format!("{f}.parent"),
+                    format!("unknown moving link `{}`", a.parent),
+                ));
             };
             let (r, p) = placement(&f, a.origin_xyz, a.origin_rpy)?;
             let body = inertia_from_spec(&format!("{f}.inertial"), &a.inertial)?;
@@ -245,13 +306,40 @@ impl ArmModel {
             link_inertia[li - 1] = link_inertia[li - 1].merged(&in_link);
         }
         if spec.tool.parent != *link_names.last().unwrap() {
-            return Err(invalid("tool.parent", format!("must be the last link `{}`", link_names.last().unwrap())));
+            return Err(invalid(
+                "tool.parent",
+                format!("must be the last link `{}`", link_names.last().unwrap()),
+            ));
         }
         let (tr, tp) = placement("tool", spec.tool.origin_xyz, spec.tool.origin_rpy)?;
-        for (name, v) in [("joint_armature", &spec.joint_armature), ("joint_damping", &spec.joint_damping)] {
+        for (name, v) in [
+            ("joint_armature", &spec.joint_armature),
+            ("joint_damping", &spec.joint_damping),
+        ] {
             if let Some(i) = v.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
                 return Err(invalid(format!("{name}[{i}]"), "must be finite and >= 0"));
             }
+        }
+        let mut capsules = Vec::with_capacity(spec.collision_capsules.len());
+        for (k, c) in spec.collision_capsules.iter().enumerate() {
+            let f = format!("collision_capsules[{k}]");
+            let Some(frame) = link_names.iter().position(|n| *n == c.link) else {
+                return Err(invalid(
+                    format!("{f}.link"),
+                    format!("unknown link `{}`", c.link),
+                ));
+            };
+            check_vec(&format!("{f}.a"), &c.a)?;
+            check_vec(&format!("{f}.b"), &c.b)?;
+            if !(c.radius.is_finite() && c.radius > 0.0) {
+                return Err(invalid(format!("{f}.radius"), "must be > 0"));
+            }
+            capsules.push(LinkCapsule {
+                frame,
+                a: Vector3::from(c.a),
+                b: Vector3::from(c.b),
+                radius: c.radius,
+            });
         }
         Ok(Self {
             name: spec.name.clone(),
@@ -271,6 +359,7 @@ impl ArmModel {
                 Translation3::from(tp),
                 UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(tr)),
             ),
+            capsules,
         })
     }
 

@@ -24,5 +24,6 @@ pub mod model;
 pub mod planning;
 pub mod render;
 pub mod scene;
+pub mod task;
 
 pub use error::{Error, Result};

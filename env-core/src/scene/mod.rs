@@ -1,3 +1,9 @@
-//! The SRL world: the avatar, the two arms on its back, the tube and their grasps.
+//! The SRL world: the avatar, the two arms on its back, the tube, their grasps and the collision world.
 
 pub mod avatar;
+pub mod avatar_kinematics;
+pub mod avatar_servo;
+
+pub mod grasp;
+pub mod motion;
+pub mod tube;

@@ -1,0 +1,213 @@
+//! Environment configuration: every constructor argument, with defaults, validation and a list of
+//! allowed values for error messages.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::model::NQ;
+use crate::scene::grasp::GraspModel;
+use crate::scene::tube::TubeModel;
+use crate::task::TaskVariant;
+
+/// How the 16 action channels drive the arms.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ControlMode {
+    /// Channel × torque limit is the joint torque (the original study's interface).
+    Torque,
+    /// Channel × `max_joint_delta` changes the joint target each step; the cascade PID tracks it.
+    JointDelta,
+    /// Channel maps affinely onto the joint range (continuous joints: ±π) as an absolute target.
+    JointPosition,
+}
+
+impl ControlMode {
+    /// Allowed names.
+    pub const NAMES: &'static str = "\"torque\", \"joint_delta\", \"joint_position\"";
+
+    /// Parses a control mode name.
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "torque" => Ok(Self::Torque),
+            "joint_delta" => Ok(Self::JointDelta),
+            "joint_position" => Ok(Self::JointPosition),
+            _ => Err(Error::InvalidOption { name: "control_mode".into(), value: format!("{s:?}"), allowed: Self::NAMES.into() }),
+        }
+    }
+    /// The mode's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Torque => "torque",
+            Self::JointDelta => "joint_delta",
+            Self::JointPosition => "joint_position",
+        }
+    }
+}
+
+/// Per-episode randomisation ranges (all drawn from the environment's seeded RNG at reset).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Randomization {
+    /// Master switch; `false` gives the nominal episode every time.
+    pub enabled: bool,
+    /// Stage durations are scaled by a factor drawn from `[1 − d, 1 + d]`.
+    pub duration_spread: f64,
+    /// Squat depth (lift channel, m below standing) drawn from `[min, max]`.
+    pub squat_depth: [f64; 2],
+    /// Tube start offset along x and y (± m) around the nominal position beside the right hand.
+    pub tube_offset: [f64; 2],
+    /// Perturbation of the avatar's arm key poses (± rad per channel): varies the hand paths.
+    pub hand_path_spread: f64,
+    /// Tremor amplitude at the shoulders/elbows (rad), drawn from `[0, max]`.
+    pub tremor: f64,
+}
+
+impl Default for Randomization {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            duration_spread: 0.2,
+            squat_depth: [0.64, 0.70],
+            tube_offset: [0.03, 0.02],
+            hand_path_spread: 0.08,
+            tremor: 0.004,
+        }
+    }
+}
+
+/// Reward weights (every term is reported in `info["reward_terms"]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RewardWeights {
+    /// Per metre of progress toward the active arm's sub-goal (potential difference).
+    pub progress: f64,
+    /// Per metre of y–z tracing error in stages 3–6 (per step).
+    pub tracking: f64,
+    /// Per radian of tube tilt (per step, while the tube is lifted).
+    pub tilt: f64,
+    /// Per unit of normalised effort `mean((τ/τ_max)²)` (per step).
+    pub effort: f64,
+    /// Per robot–human contact step.
+    pub contact: f64,
+    /// Once per completed stage.
+    pub stage: f64,
+    /// Once on success.
+    pub success: f64,
+    /// Once when the tube is dropped.
+    pub drop: f64,
+}
+
+impl Default for RewardWeights {
+    fn default() -> Self {
+        Self { progress: 10.0, tracking: 5.0, tilt: 0.5, effort: 0.01, contact: 1.0, stage: 5.0, success: 50.0, drop: 20.0 }
+    }
+}
+
+/// The environment's complete configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnvConfig {
+    /// Which stages the episode covers.
+    pub task: TaskVariant,
+    /// How actions drive the arms.
+    pub control_mode: ControlMode,
+    /// Physics steps per environment step.
+    pub frame_skip: usize,
+    /// Physics time step (s).
+    pub dt: f64,
+    /// Episode step limit (truncation).
+    pub max_episode_steps: usize,
+    /// Maximum joint-target change per step in `joint_delta` mode (rad).
+    pub max_joint_delta: f64,
+    /// Add gravity (and base-acceleration) feed-forward from RNEA to the cascade PID torque.
+    pub gravity_feedforward: bool,
+    /// Torque limits (N·m); defaults from the model (39 / 9).
+    pub torque_limit: [f64; NQ],
+    /// Joint armature (kg·m²), a documented addition to the rigid-body model (rotor inertia).
+    pub armature: [f64; NQ],
+    /// Viscous joint damping (N·m·s/rad).
+    pub joint_damping: [f64; NQ],
+    /// Gripper servo time constant (s).
+    pub gripper_time_constant: f64,
+    /// End the episode on robot–human contact.
+    pub terminate_on_contact: bool,
+    /// Distance below which robot and human are in contact (m).
+    pub contact_margin: f64,
+    /// Randomisation ranges.
+    pub randomization: Randomization,
+    /// Reward weights.
+    pub reward: RewardWeights,
+    /// The tube.
+    pub tube: TubeModel,
+    /// Grasp parameters.
+    pub grasp: GraspModel,
+}
+
+impl EnvConfig {
+    /// Defaults for a task variant.
+    pub fn for_task(task: TaskVariant) -> Self {
+        Self {
+            task,
+            control_mode: ControlMode::JointDelta,
+            frame_skip: 10,
+            dt: 0.002,
+            max_episode_steps: task.default_max_episode_steps(),
+            max_joint_delta: 0.05,
+            gravity_feedforward: true,
+            torque_limit: [39.0, 39.0, 39.0, 39.0, 9.0, 9.0, 9.0],
+            armature: [0.2, 0.2, 0.2, 0.2, 0.1, 0.1, 0.1],
+            joint_damping: [0.5; NQ],
+            gripper_time_constant: 0.1,
+            terminate_on_contact: true,
+            contact_margin: 0.0,
+            randomization: Randomization::default(),
+            reward: RewardWeights::default(),
+            tube: TubeModel::default(),
+            grasp: GraspModel::default(),
+        }
+    }
+
+    /// Checks every field, naming the first invalid one and its allowed range.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name: &str, value: String, allowed: &str| {
+            Err(Error::InvalidOption { name: name.into(), value, allowed: allowed.into() })
+        };
+        if self.frame_skip == 0 || self.frame_skip > 1000 {
+            return bad("frame_skip", self.frame_skip.to_string(), "an integer in 1..=1000");
+        }
+        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 0.01) {
+            return bad("dt", self.dt.to_string(), "a time step in (0, 0.01] s");
+        }
+        if self.max_episode_steps == 0 {
+            return bad("max_episode_steps", "0".into(), "an integer >= 1");
+        }
+        if !(self.max_joint_delta.is_finite() && self.max_joint_delta > 0.0 && self.max_joint_delta <= 0.5) {
+            return bad("max_joint_delta", self.max_joint_delta.to_string(), "(0, 0.5] rad");
+        }
+        for (name, v) in [("torque_limit", &self.torque_limit), ("armature", &self.armature), ("joint_damping", &self.joint_damping)] {
+            if v.iter().any(|x| !x.is_finite() || *x < 0.0) || (name == "torque_limit" && v.iter().any(|x| *x <= 0.0)) {
+                return bad(name, format!("{v:?}"), "7 finite values >= 0 (torque limits > 0)");
+            }
+        }
+        if !(self.gripper_time_constant.is_finite() && self.gripper_time_constant > 0.0) {
+            return bad("gripper_time_constant", self.gripper_time_constant.to_string(), "> 0 s");
+        }
+        if !(self.contact_margin.is_finite() && self.contact_margin >= 0.0) {
+            return bad("contact_margin", self.contact_margin.to_string(), ">= 0 m");
+        }
+        let r = &self.randomization;
+        if !(0.0..=0.5).contains(&r.duration_spread) {
+            return bad("randomization.duration_spread", r.duration_spread.to_string(), "[0, 0.5]");
+        }
+        if !(r.squat_depth[0] <= r.squat_depth[1] && r.squat_depth[0] >= 0.55 && r.squat_depth[1] <= 0.72) {
+            return bad("randomization.squat_depth", format!("{:?}", r.squat_depth), "[min, max] within [0.55, 0.72] m");
+        }
+        if !(r.tube_offset.iter().all(|v| (0.0..=0.05).contains(v))) {
+            return bad("randomization.tube_offset", format!("{:?}", r.tube_offset), "two values in [0, 0.05] m");
+        }
+        if !(0.0..=0.2).contains(&r.hand_path_spread) {
+            return bad("randomization.hand_path_spread", r.hand_path_spread.to_string(), "[0, 0.2] rad");
+        }
+        if !(0.0..=0.02).contains(&r.tremor) {
+            return bad("randomization.tremor", r.tremor.to_string(), "[0, 0.02] rad");
+        }
+        self.tube.validate().map_err(|e| Error::InvalidOption { name: "tube".into(), value: e, allowed: "positive sizes and mass".into() })?;
+        Ok(())
+    }
+}

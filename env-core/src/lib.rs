@@ -17,6 +17,7 @@
 pub mod collision;
 pub mod control;
 pub mod dynamics;
+pub mod env;
 pub mod error;
 pub mod ik;
 pub mod math;

@@ -3,6 +3,7 @@
 pub mod avatar;
 pub mod avatar_kinematics;
 pub mod avatar_servo;
+pub mod collision_world;
 
 pub mod grasp;
 pub mod motion;

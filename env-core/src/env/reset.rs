@@ -1,0 +1,221 @@
+//! Building the world and the physically consistent start state of any stage: the worker at the
+//! stage's key configuration, the tube in the hands that hold it, and the arms solved by IK onto their
+//! grasps (collision-free), all at rest. Nothing is teleported once the episode runs.
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::collision::{any_within, CollisionData, GroupMask, PairFilter};
+use crate::control::CascadePidState;
+use crate::dynamics::{ArmData, ArmState, StepParams};
+use crate::error::{Error, Result};
+use crate::ik::{solve_ik, IkOptions, IkWorkspace};
+use crate::model::{ArmModel, NQ};
+use crate::scene::avatar::{hand_position, AvatarData, AvatarModel, Side, STAND_HOLDUP};
+use crate::scene::collision_world::build_collision_world;
+use crate::scene::grasp::{Grasp, Grasps, Holder};
+use crate::scene::tube::TubeState;
+use crate::task::poses::{grasp_orientation, tracing_orientation};
+use crate::task::Stage;
+
+use super::config::EnvConfig;
+use super::script::{
+    draw_episode, key, key_at_stage_start, left_exchange_reach, tube_centre_for, ScriptState, MAIN_GRIPPER_OFFSET,
+    RIGHT_HAND_ARC, SECONDARY_GRIPPER_OFFSET,
+};
+use super::world::{arm_side, default_pid_gains, holder_point, EpisodeStatus, Metrics, SimState, World};
+
+/// Clearance kept from the joint limits by the folded start pose (rad).
+const FOLD_MARGIN: f64 = 1e-3;
+
+/// The seed's folded arm posture (J2/J4/J6 on their limits), moved `FOLD_MARGIN` inside the limits.
+pub fn folded_pose(arm: &ArmModel, which: usize) -> [f64; NQ] {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let sign = if which == 0 { -1.0 } else { 1.0 };
+    let j1 = if which == 0 { 1.5 * PI } else { -FRAC_PI_2 };
+    [
+        j1,
+        sign * (arm.upper[1] - FOLD_MARGIN),
+        0.0,
+        -sign * (arm.upper[3] - FOLD_MARGIN),
+        0.0,
+        sign * (arm.upper[5] - FOLD_MARGIN),
+        FRAC_PI_2,
+    ]
+}
+
+/// Builds the constant world for `config`.
+pub fn build_world(config: &EnvConfig) -> Result<World> {
+    let arm = ArmModel::gen3();
+    let avatar = AvatarModel::default();
+    let (collision, geoms) = build_collision_world(&arm, &avatar, &config.tube)?;
+    let collision_data = CollisionData::new(&collision);
+    let step_params = StepParams { armature: config.armature, damping: config.joint_damping, torque_limit: config.torque_limit };
+    Ok(World {
+        arm_data: [ArmData::new(&arm), ArmData::new(&arm)],
+        arm,
+        avatar,
+        collision,
+        geoms,
+        step_params,
+        pid_gains: default_pid_gains(),
+        collision_data,
+        world_from_base: [Isometry3::identity(); 2],
+        tool: [Point3::origin(); 2],
+        human_distance: f64::INFINITY,
+        contact_in_step: false,
+        effort_in_step: 0.0,
+    })
+}
+
+/// Solves arm `which` onto the tool pose `(point, orientation)` (world) without touching the human, the
+/// other arm or the floor; tries the warm start first, then seeded restarts.
+fn solve_arm_onto(
+    world: &mut World,
+    state: &mut SimState,
+    config: &EnvConfig,
+    which: usize,
+    point: Point3<f64>,
+    orientation: UnitQuaternion<f64>,
+    rng: &mut ChaCha8Rng,
+) -> Result<()> {
+    let mut ws = IkWorkspace::new(&world.arm);
+    let base = state.avatar.world_from_mount(arm_side(which));
+    let options = IkOptions::default();
+    let seed = folded_pose(&world.arm, which);
+    // A parallel gripper grasps the tube equally well turned by π about its approach axis.
+    let flipped = orientation * UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), std::f64::consts::PI);
+    // What the arm must not touch when placed: the human, the backpack and the other arm.
+    let filter = PairFilter { a: GroupMask::ARMS, b: GroupMask::AVATAR | GroupMask::OBSTACLE | GroupMask::ARMS };
+    for attempt in 0..60 {
+        let goal = if attempt % 2 == 0 { orientation } else { flipped };
+        let target = base.inverse() * Isometry3::from_parts(Translation3::from(point.coords), goal);
+        let mut q0 = seed;
+        if attempt > 1 {
+            for (i, q) in q0.iter_mut().enumerate() {
+                let (lo, hi) = if world.arm.is_limited(i) { (world.arm.lower[i], world.arm.upper[i]) } else { (-std::f64::consts::PI, std::f64::consts::PI) };
+                *q = rand::Rng::random_range(rng, lo..hi);
+            }
+        }
+        let r = solve_ik(&world.arm, &mut ws, &target, &q0, &options, rng);
+        if !r.success {
+            continue;
+        }
+        state.arms[which] = ArmState { q: r.q, qd: [0.0; NQ] };
+        world.refresh_kinematics(state);
+        world.refresh_collision(state, config.tube.radius);
+        if any_within(&world.collision, &mut world.collision_data, 0.02, &filter).is_none() {
+            return Ok(());
+        }
+    }
+    Err(Error::InvalidState(format!("no collision-free IK solution for arm {which} at {point:?}")))
+}
+
+/// The physically consistent start state of `stage` for episode `seed`.
+pub fn initial_state(world: &mut World, config: &EnvConfig, seed: u64, stage: Stage) -> Result<SimState> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let episode = draw_episode(&world.avatar, &config.tube, &config.randomization, &mut rng)?;
+    let avatar_model: &AvatarModel = &world.avatar;
+    // The worker's configuration; for stages after the exchange, the left hand's live reach onto the
+    // tube as the right hand held it raised.
+    let raise_hand = hand_position(avatar_model, 0.0, Side::Right, arm_of(&episode.keys[key::RAISE]));
+    let tube_raised = TubeState { asleep: false, ..TubeState::at_rest(tube_centre_for(&raise_hand, RIGHT_HAND_ARC)) };
+    let reach = left_exchange_reach(avatar_model, &episode.keys[key::RAISE], |p| tube_raised.axis_point(tube_raised.closest_arc(&config.tube, p)));
+    let mut channels = key_at_stage_start(&episode, stage);
+    if stage >= Stage::Carry {
+        channels[4..7].copy_from_slice(&reach[4..7]);
+    }
+    let mut avatar = AvatarData::new(avatar_model);
+    avatar.set_state(avatar_model, &channels)?;
+    let left_hand_at_reach = hand_position(avatar_model, 0.0, Side::Left, [reach[4], reach[5], reach[6]]);
+    let left_arc = tube_raised.closest_arc(&config.tube, &left_hand_at_reach);
+    let _ = STAND_HOLDUP;
+    let fold = [folded_pose(&world.arm, 0), folded_pose(&world.arm, 1)];
+    let mut state = SimState {
+        time: 0.0,
+        steps: 0,
+        arms: [ArmState { q: fold[0], qd: [0.0; NQ] }, ArmState { q: fold[1], qd: [0.0; NQ] }],
+        gripper: [0.0; 2],
+        gripper_target: [0.0; 2],
+        joint_target: fold,
+        torque_command: [[0.0; NQ]; 2],
+        pid: [CascadePidState::new(NQ), CascadePidState::new(NQ)],
+        avatar,
+        hand_closed: [false; 2],
+        script: ScriptState::idle(),
+        tube: TubeState::at_rest(episode.tube_start),
+        grasps: Grasps::default(),
+        holder_prev: [Point3::origin(); 4],
+        stage,
+        stage_time: 0.0,
+        episode,
+        rng: ChaCha8Rng::seed_from_u64(0),
+        status: EpisodeStatus::default(),
+        metrics: Metrics::default(),
+        prev_potential: None,
+        lifted: stage >= Stage::Raise,
+    };
+    // The tube and the hands holding it.
+    let right = state.avatar.hand(Side::Right);
+    let left = state.avatar.hand(Side::Left);
+    match stage {
+        Stage::Squat => {}
+        Stage::Grasp | Stage::Stand => {
+            state.hand_closed[0] = true;
+            state.grasps.slots[Holder::RightHand as usize] = Some(Grasp { arc: state.tube.closest_arc(&config.tube, &right), force: Default::default() });
+        }
+        Stage::Raise | Stage::Exchange => {
+            state.tube = TubeState { asleep: false, ..TubeState::at_rest(tube_centre_for(&right, RIGHT_HAND_ARC)) };
+            state.hand_closed[0] = true;
+            state.grasps.slots[Holder::RightHand as usize] = Some(Grasp { arc: RIGHT_HAND_ARC, force: Default::default() });
+        }
+        Stage::Carry => {
+            state.tube = tube_raised;
+            state.hand_closed[1] = true;
+            state.grasps.slots[Holder::LeftHand as usize] = Some(Grasp { arc: left_arc, force: Default::default() });
+        }
+        Stage::Secure | Stage::Install => {
+            state.tube = TubeState { asleep: false, ..TubeState::at_rest(tube_centre_for(&left, left_arc)) };
+            state.hand_closed[1] = true;
+            state.grasps.slots[Holder::LeftHand as usize] = Some(Grasp { arc: left_arc, force: Default::default() });
+        }
+    }
+    // The arms onto their grasps.
+    if stage >= Stage::Stand {
+        let main_arc = state.grasps.slots[Holder::RightHand as usize].map_or(RIGHT_HAND_ARC, |g| g.arc) - MAIN_GRIPPER_OFFSET;
+        let main_arc = if stage >= Stage::Carry { RIGHT_HAND_ARC - MAIN_GRIPPER_OFFSET } else { main_arc };
+        let orientation = if stage >= Stage::Exchange { tracing_orientation(1.0) } else { grasp_orientation() };
+        let point = state.tube.axis_point(main_arc);
+        solve_arm_onto(world, &mut state, config, 0, point, orientation, &mut rng)?;
+        state.grasps.slots[Holder::MainGripper as usize] = Some(Grasp { arc: main_arc, force: Default::default() });
+        state.gripper = [1.0, 0.0];
+        state.gripper_target = [1.0, 0.0];
+    }
+    if stage == Stage::Install {
+        let arc = left_arc + SECONDARY_GRIPPER_OFFSET;
+        let point = state.tube.axis_point(arc);
+        solve_arm_onto(world, &mut state, config, 1, point, grasp_orientation(), &mut rng)?;
+        state.grasps.slots[Holder::SecondaryGripper as usize] = Some(Grasp { arc, force: Default::default() });
+        state.gripper[1] = 1.0;
+        state.gripper_target[1] = 1.0;
+    }
+    // Controllers at rest on the current configuration; holders' previous points = current.
+    for a in 0..2 {
+        state.joint_target[a] = state.arms[a].q;
+        state.pid[a].reset(&state.arms[a].q)?;
+    }
+    world.refresh_kinematics(&state);
+    for h in Holder::ALL {
+        state.holder_prev[h as usize] = holder_point(world, &state, h);
+    }
+    world.human_distance = world.refresh_collision(&state, config.tube.radius);
+    state.metrics.stage_start_time[stage as usize] = 0.0;
+    // The episode's RNG continues from here (a separate stream, so setup attempts never shift it).
+    state.rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_5EED_5EED_5EED);
+    Ok(state)
+}
+
+fn arm_of(c: &[f64; 7]) -> [f64; 3] {
+    [c[1], c[2], c[3]]
+}

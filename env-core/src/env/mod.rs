@@ -187,6 +187,9 @@ impl Env {
             }
         }
         state.steps += 1;
+        if error.is_none() {
+            world::contact_check(world, state, config);
+        }
         // 3. Failures.
         let mut failure = None;
         if let Some(e) = &error {

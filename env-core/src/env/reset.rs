@@ -66,6 +66,7 @@ pub fn build_world(config: &EnvConfig) -> Result<World> {
         human_distance: f64::INFINITY,
         contact_in_step: false,
         effort_in_step: 0.0,
+        holding_masked: [None; 2],
     })
 }
 

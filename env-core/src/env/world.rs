@@ -144,6 +144,8 @@ pub struct World {
     pub contact_in_step: bool,
     /// Sum over the last env step of the normalised effort.
     pub effort_in_step: f64,
+    /// Whether the arm–tube pairs of each gripper are currently masked as holding (None: unknown).
+    pub holding_masked: [Option<bool>; 2],
 }
 
 /// Default cascade PID gains for the Gen3 at 500 Hz (tuned on the closed-loop tracing task).
@@ -185,8 +187,16 @@ impl World {
     /// Recomputes arm bases, forward kinematics and tool points from `state` (no time advance).
     pub fn refresh_kinematics(&mut self, state: &SimState) {
         for arm in 0..2 {
-            self.world_from_base[arm] = state.avatar.world_from_mount(arm_side(arm));
             forward_kinematics(&self.arm, &mut self.arm_data[arm], &state.arms[arm].q);
+        }
+        self.update_bases(state);
+    }
+
+    /// Moves the arm bases with the torso and updates the tool points, reusing the arms' current
+    /// forward kinematics (valid while their joints have not moved).
+    pub fn update_bases(&mut self, state: &SimState) {
+        for arm in 0..2 {
+            self.world_from_base[arm] = state.avatar.world_from_mount(arm_side(arm));
             self.tool[arm] = tool_point(&self.world_from_base[arm], &self.arm_data[arm]);
         }
     }
@@ -198,11 +208,14 @@ impl World {
             let width = finger_width(state.gripper[arm], holding, tube_radius);
             update_arm_geoms(&self.collision, &self.geoms, &mut self.collision_data, arm, &self.world_from_base[arm], &self.arm_data[arm], width);
             // The holding gripper's fingers and palm wrap the tube: exclude that arm–tube contact.
-            for &f in &self.geoms.fingers[arm] {
-                let _ = self.collision_data.set_pair_enabled(&self.collision, f, self.geoms.tube, !holding);
-            }
-            if let Some(&(palm, _)) = self.geoms.arm_links[arm].last() {
-                let _ = self.collision_data.set_pair_enabled(&self.collision, palm, self.geoms.tube, !holding);
+            if self.holding_masked[arm] != Some(holding) {
+                self.holding_masked[arm] = Some(holding);
+                for &f in &self.geoms.fingers[arm] {
+                    let _ = self.collision_data.set_pair_enabled(&self.collision, f, self.geoms.tube, !holding);
+                }
+                if let Some(&(palm, _)) = self.geoms.arm_links[arm].last() {
+                    let _ = self.collision_data.set_pair_enabled(&self.collision, palm, self.geoms.tube, !holding);
+                }
             }
         }
         update_world_geoms(&self.collision, &self.geoms, &mut self.collision_data, &state.avatar, &state.tube);
@@ -225,8 +238,8 @@ pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig)
     let dt = config.dt;
     // 1. Worker: servo toward the script's reference, then its kinematics.
     let _ = servo_step(&world.avatar, &mut state.avatar, dt);
-    // 2. Arm bases ride on the torso; forward kinematics of both arms.
-    world.refresh_kinematics(state);
+    // 2. Arm bases ride on the torso (the arms' forward kinematics is current from the last step).
+    world.update_bases(state);
     // 3. Grippers: first-order servos toward their targets.
     let alpha = (dt / config.gripper_time_constant).min(1.0);
     for arm in 0..2 {
@@ -304,8 +317,15 @@ pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig)
         }
     }
     world.effort_in_step += effort / (2 * NQ) as f64;
-    // 7. Contacts (events, not resolved): robot–human distance on the updated kinematics.
+    // 7. Forward kinematics of the new joint positions (for the next step, contacts and observation).
     world.refresh_kinematics(state);
+    state.time += dt;
+    state.stage_time += dt;
+}
+
+/// Contacts (events, not resolved): the robot–human distance on the current kinematics. Evaluated
+/// once per environment step, on its final state.
+pub fn contact_check(world: &mut World, state: &mut SimState, config: &EnvConfig) {
     let d = world.refresh_collision(state, config.tube.radius);
     world.human_distance = d;
     state.metrics.min_human_distance = state.metrics.min_human_distance.min(d);
@@ -313,8 +333,6 @@ pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig)
         state.metrics.contact_steps += 1;
         world.contact_in_step = true;
     }
-    state.time += dt;
-    state.stage_time += dt;
 }
 
 /// Checks the state for divergence (non-finite or absurd values).

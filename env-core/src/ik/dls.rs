@@ -30,7 +30,7 @@ type JointVector = SVector<f64, NQ>;
 #[derive(Debug, Clone)]
 pub struct IkWorkspace {
     /// Kinematics scratch pad (FK and Jacobian of the current iterate).
-    pub data: ArmData,
+    data: ArmData,
     /// Current iterate of the attempt in progress.
     q: [f64; NQ],
     /// Best configuration found so far over all attempts.
@@ -306,8 +306,8 @@ pub fn solve_ik(
 ) -> IkResult {
     let target_finite = target.translation.vector.iter().all(|x| x.is_finite())
         && target.rotation.coords.iter().all(|x| x.is_finite());
-    for i in 0..NQ {
-        let s = if q_seed[i].is_finite() { q_seed[i] } else { 0.0 };
+    for (i, &s) in q_seed.iter().enumerate() {
+        let s = if s.is_finite() { s } else { 0.0 };
         ws.q[i] = s.clamp(model.lower[i], model.upper[i]);
     }
     if !target_finite {
@@ -373,7 +373,11 @@ mod tests {
         ] {
             let q = UnitQuaternion::from_axis_angle(&axis, angle);
             let r = rotation_vector(&q);
-            assert!((r - q.scaled_axis()).norm() < 1e-12, "{r} vs {}", q.scaled_axis());
+            assert!(
+                (r - q.scaled_axis()).norm() < 1e-12,
+                "{r} vs {}",
+                q.scaled_axis()
+            );
             // Same rotation, negated quaternion: same rotation vector.
             let neg = UnitQuaternion::new_unchecked(-q.into_inner());
             assert!((rotation_vector(&neg) - r).norm() < 1e-12);

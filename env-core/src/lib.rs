@@ -19,6 +19,7 @@ pub mod control;
 pub mod dynamics;
 pub mod env;
 pub mod error;
+pub mod expert;
 pub mod ik;
 pub mod math;
 pub mod model;

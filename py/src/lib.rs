@@ -1,1 +1,21 @@
-use pyo3::prelude::*; #[pymodule] fn _core(_m: &Bound<PyModule>) -> PyResult<()> { Ok(()) }
+//! `srl_gym._core`: the thin PyO3 binding of `srl-env-core` (private; use the `srl_gym` package).
+//!
+//! One file per bound concept: [`gen3`] (the arm model and its rigid-body algorithms); [`errors`] maps
+//! every env-core error and any panic to the package's exception classes; [`convert`] checks shapes
+//! and turns NumPy arrays into fixed-size Rust arrays and back. No physics lives here.
+#![warn(missing_docs)]
+
+use pyo3::prelude::*;
+
+pub mod convert;
+pub mod errors;
+pub mod gen3;
+
+/// The native module.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    m.add_class::<gen3::Gen3>()?;
+    Ok(())
+}

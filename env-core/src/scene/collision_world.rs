@@ -62,10 +62,23 @@ pub struct SceneGeoms {
     pub floor: usize,
     /// Number of geoms belonging to each arm (links + fingers), for masking.
     pub per_arm: usize,
+    /// The extra obstacles' geom indices.
+    pub obstacles: std::ops::Range<usize>,
 }
 
 /// Builds the scene's collision model.
 pub fn build_collision_world(arm: &ArmModel, avatar: &AvatarModel, tube: &TubeModel) -> Result<(CollisionModel, SceneGeoms)> {
+    build_collision_world_with(arm, avatar, tube, &[])
+}
+
+/// Builds the scene's collision model with extra world-fixed obstacles (group `Obstacle`), whose
+/// world poses the caller sets once.
+pub fn build_collision_world_with(
+    arm: &ArmModel,
+    avatar: &AvatarModel,
+    tube: &TubeModel,
+    obstacles: &[GeomDesc],
+) -> Result<(CollisionModel, SceneGeoms)> {
     let mut geoms = Vec::new();
     let mut arm_links: [Vec<(usize, usize)>; 2] = [Vec::new(), Vec::new()];
     let mut fingers = [[0; 2]; 2];
@@ -114,6 +127,10 @@ pub fn build_collision_world(arm: &ArmModel, avatar: &AvatarModel, tube: &TubeMo
     geoms.push(GeomDesc::new("tube", Group::Tube, Shape::Capsule { half_length: 0.5 * tube.length, radius: tube.radius }));
     let floor = geoms.len();
     geoms.push(GeomDesc::new("floor", Group::Floor, Shape::HalfSpace));
+    let first_obstacle = geoms.len();
+    for o in obstacles {
+        geoms.push(GeomDesc { group: Group::Obstacle, ..o.clone() });
+    }
     let rules = [
         (Group::MainArm, Group::SecondaryArm),
         (Group::MainArm, Group::Avatar),
@@ -127,7 +144,7 @@ pub fn build_collision_world(arm: &ArmModel, avatar: &AvatarModel, tube: &TubeMo
         (Group::Tube, Group::Avatar),
     ];
     let model = CollisionModel::with_rules(geoms, &rules, &excluded)?;
-    Ok((model, SceneGeoms { arm_links, fingers, avatar: avatar_geoms, tube: tube_index, floor, per_arm }))
+    Ok((model, SceneGeoms { arm_links, fingers, avatar: avatar_geoms, tube: tube_index, floor, per_arm, obstacles: first_obstacle..first_obstacle + obstacles.len() }))
 }
 
 /// Tube capsule pose: the capsule's z along the tube's x axis.

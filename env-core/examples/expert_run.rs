@@ -8,7 +8,9 @@ fn main() {
     let verbose = args.get(3).is_some();
     let config = EnvConfig::for_task(task);
     let mut env = Env::new(config.clone()).unwrap();
-    let mut expert = Expert::new(&config, ExpertOptions::default()).unwrap();
+    let mut opts = ExpertOptions::default();
+    if let Ok(v) = std::env::var("LEAD") { opts.lookahead = v.parse().unwrap(); }
+    let mut expert = Expert::new(&config, opts).unwrap();
     let mut ok = 0;
     for seed in 0..seeds {
         let mut obs = env.reset(seed, ResetOptions::default()).unwrap().to_vec();
@@ -21,6 +23,10 @@ fn main() {
             let r = env.step(&action).unwrap();
             obs = env.observation().to_vec();
             let s = env.state().unwrap();
+            if std::env::var("BIG").is_ok() && r.info.tracking_error_yz > 0.015 {
+                let tgt = expert.targets()[0];
+                println!("  BIG t {:.2} stage {} err {:.4} tool {:.3?} hand {:.3?} jt {:.3?} q {:.3?} tgt {:.3?}", s.time, r.info.stage.number(), r.info.tracking_error_yz, env.world().tool[0].coords.as_slice(), s.avatar.hand_pos.iter().map(|h| (h.y, h.z)).collect::<Vec<_>>(), s.joint_target[0], s.arms[0].q, tgt);
+            }
             if verbose && (r.info.stage.number() != last_stage || s.steps % 50 == 0) {
                 last_stage = r.info.stage.number();
                 println!("  t {:.2} stage {} tool0 {:.3?} goal0 {:.3?} tool1 {:.3?} grasps {:?} track {:.4} hd {:.3}", s.time, last_stage, env.world().tool[0].coords.as_slice(), env_core::env::sub_goals(env.world(), s, &config).main.coords.as_slice(), env.world().tool[1].coords.as_slice(), s.grasps.slots.iter().map(|g| g.is_some()).collect::<Vec<_>>(), r.info.tracking_error_yz, r.info.min_human_distance);

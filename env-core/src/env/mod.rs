@@ -5,6 +5,7 @@
 //! `frame_skip` × (worker script → physics step) → failure checks → observation → reward → info.
 
 pub mod config;
+pub mod draw;
 pub mod observation;
 pub mod reset;
 pub mod reward;

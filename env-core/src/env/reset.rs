@@ -10,13 +10,13 @@ use crate::collision::{any_within, CollisionData, GroupMask, PairFilter};
 use crate::control::CascadePidState;
 use crate::dynamics::{ArmData, ArmState, StepParams};
 use crate::error::{Error, Result};
-use crate::ik::{solve_ik, IkOptions, IkWorkspace};
+use crate::ik::{limit_clearance, solve_ik, IkOptions, IkWorkspace};
 use crate::model::{ArmModel, NQ};
 use crate::scene::avatar::{hand_position, AvatarData, AvatarModel, Side, STAND_HOLDUP};
 use crate::scene::collision_world::build_collision_world;
 use crate::scene::grasp::{Grasp, Grasps, Holder};
 use crate::scene::tube::TubeState;
-use crate::task::poses::{grasp_orientation, tracing_orientation};
+use crate::task::poses::{grasp_candidates, grasp_orientation, tracing_orientation};
 use crate::task::Stage;
 
 use super::config::EnvConfig;
@@ -79,18 +79,23 @@ fn solve_arm_onto(
     which: usize,
     point: Point3<f64>,
     orientation: UnitQuaternion<f64>,
+    any_approach: bool,
     rng: &mut ChaCha8Rng,
 ) -> Result<()> {
     let mut ws = IkWorkspace::new(&world.arm);
     let base = state.avatar.world_from_mount(arm_side(which));
     let options = IkOptions::default();
     let seed = folded_pose(&world.arm, which);
-    // A parallel gripper grasps the tube equally well turned by π about its approach axis.
+    // A parallel gripper grasps the tube equally well turned by π about its approach axis; for the
+    // secondary arm's grasp any approach about the tube axis will do (its candidates, in order).
     let flipped = orientation * UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), std::f64::consts::PI);
+    let candidates = grasp_candidates(which);
     // What the arm must not touch when placed: the human, the backpack and the other arm.
     let filter = PairFilter { a: GroupMask::ARMS, b: GroupMask::AVATAR | GroupMask::OBSTACLE | GroupMask::ARMS };
+    // Among collision-free solutions, keep the one with the most room from the joint limits.
+    let mut best: Option<([f64; NQ], f64)> = None;
     for attempt in 0..60 {
-        let goal = if attempt % 2 == 0 { orientation } else { flipped };
+        let goal = if any_approach { candidates[attempt % candidates.len()] } else if attempt % 2 == 0 { orientation } else { flipped };
         let target = base.inverse() * Isometry3::from_parts(Translation3::from(point.coords), goal);
         let mut q0 = seed;
         if attempt > 1 {
@@ -107,8 +112,19 @@ fn solve_arm_onto(
         world.refresh_kinematics(state);
         world.refresh_collision(state, config.tube.radius);
         if any_within(&world.collision, &mut world.collision_data, 0.02, &filter).is_none() {
-            return Ok(());
+            let clearance = limit_clearance(&world.arm, &r.q);
+            if best.is_none_or(|(_, c)| clearance > c) {
+                best = Some((r.q, clearance));
+            }
+            if clearance > 0.5 {
+                break;
+            }
         }
+    }
+    if let Some((q, _)) = best {
+        state.arms[which] = ArmState { q, qd: [0.0; NQ] };
+        world.refresh_kinematics(state);
+        return Ok(());
     }
     Err(Error::InvalidState(format!("no collision-free IK solution for arm {which} at {point:?}")))
 }
@@ -124,7 +140,7 @@ pub fn initial_state(world: &mut World, config: &EnvConfig, seed: u64, stage: St
     let tube_raised = TubeState { asleep: false, ..TubeState::at_rest(tube_centre_for(&raise_hand, RIGHT_HAND_ARC)) };
     let reach = left_exchange_reach(avatar_model, &episode.keys[key::RAISE], |p| tube_raised.axis_point(tube_raised.closest_arc(&config.tube, p)));
     let mut channels = key_at_stage_start(&episode, stage);
-    if stage >= Stage::Carry {
+    if stage == Stage::Carry {
         channels[4..7].copy_from_slice(&reach[4..7]);
     }
     let mut avatar = AvatarData::new(avatar_model);
@@ -188,7 +204,7 @@ pub fn initial_state(world: &mut World, config: &EnvConfig, seed: u64, stage: St
         let main_arc = if stage >= Stage::Carry { RIGHT_HAND_ARC - MAIN_GRIPPER_OFFSET } else { main_arc };
         let orientation = if stage >= Stage::Exchange { tracing_orientation(1.0) } else { grasp_orientation() };
         let point = state.tube.axis_point(main_arc);
-        solve_arm_onto(world, &mut state, config, 0, point, orientation, &mut rng)?;
+        solve_arm_onto(world, &mut state, config, 0, point, orientation, false, &mut rng)?;
         state.grasps.slots[Holder::MainGripper as usize] = Some(Grasp { arc: main_arc, force: Default::default() });
         state.gripper = [1.0, 0.0];
         state.gripper_target = [1.0, 0.0];
@@ -196,7 +212,7 @@ pub fn initial_state(world: &mut World, config: &EnvConfig, seed: u64, stage: St
     if stage == Stage::Install {
         let arc = left_arc + SECONDARY_GRIPPER_OFFSET;
         let point = state.tube.axis_point(arc);
-        solve_arm_onto(world, &mut state, config, 1, point, grasp_orientation(), &mut rng)?;
+        solve_arm_onto(world, &mut state, config, 1, point, grasp_orientation(), true, &mut rng)?;
         state.grasps.slots[Holder::SecondaryGripper as usize] = Some(Grasp { arc, force: Default::default() });
         state.gripper[1] = 1.0;
         state.gripper_target[1] = 1.0;

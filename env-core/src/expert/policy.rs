@@ -17,11 +17,11 @@ use crate::env::reset::folded_pose;
 use crate::env::world::default_pid_gains;
 use crate::env::wrap_angle;
 use crate::error::Result;
-use crate::ik::{solve_ik, IkOptions, IkWorkspace};
+use crate::ik::{limit_clearance, solve_ik, IkOptions, IkWorkspace};
 use crate::model::NQ;
 use crate::planning::{plan_and_smooth, Method, PlannerOptions, PostprocessOptions, Space, Trajectory};
 use crate::scene::avatar::{Channels, GRAVITY};
-use crate::task::poses::grasp_orientation;
+use crate::task::poses::{grasp_candidates, grasp_orientation};
 use crate::task::Stage;
 
 use super::observed::{ObservationIndex, Observed};
@@ -257,49 +257,58 @@ impl Expert {
         .sqrt()
     }
 
-    /// A collision-free pre-grasp configuration for `arm` above `goal`, nearest to its current one.
-    fn pregrasp_ik(&mut self, arm: usize, goal: &Point3<f64>, o: &Observed) -> Option<([f64; NQ], UnitQuaternion<f64>)> {
-        let pre = goal + Vector3::new(0.0, 0.0, self.options.pregrasp_height);
-        let flip = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI);
+    /// A collision-free pre-grasp configuration for `arm` behind `goal` along the approach axis (from
+    /// the candidate grasp orientations), preferring short motions with room from the joint limits.
+    /// Returns the configuration, the pre-grasp point and the orientation.
+    fn pregrasp_ik(&mut self, arm: usize, goal: &Point3<f64>) -> Option<([f64; NQ], Point3<f64>, UnitQuaternion<f64>)> {
         let current = self.targets[arm];
-        let mut best: Option<([f64; NQ], UnitQuaternion<f64>, f64)> = None;
         let other = self.targets[1 - arm];
-        for attempt in 0..16 {
-            let rot = if attempt % 2 == 0 { grasp_orientation() } else { grasp_orientation() * flip };
-            let seed = match attempt / 2 {
-                0 => current,
-                1 => folded_pose(&self.scene.arm, arm),
-                _ => {
-                    let mut s = current;
-                    for (j, v) in s.iter_mut().enumerate() {
-                        let (lo, hi) = if self.scene.arm.is_limited(j) { (self.scene.arm.lower[j], self.scene.arm.upper[j]) } else { (-3.1, 3.1) };
-                        *v = rand::Rng::random_range(&mut self.rng, lo..hi);
-                    }
-                    s
-                }
-            };
-            let Some(q) = self.ik_world(arm, &pre, &rot, &seed, 4) else { continue };
-            let q = unwrap_to(&current, &q, self.limited());
-            // The grasp pose below must be reachable from it too.
-            if self.ik_world(arm, goal, &rot, &q, 0).is_none() {
-                continue;
-            }
-            let mut full = [0.0; 2 * NQ];
-            full[arm * NQ..(arm + 1) * NQ].copy_from_slice(&q);
-            full[(1 - arm) * NQ..(2 - arm) * NQ].copy_from_slice(&other);
-            if !self.scene.is_valid_within_limits(&full) {
-                continue;
-            }
-            let d = self.joint_distance(&q, &current);
-            if best.as_ref().is_none_or(|b| d < b.2) {
-                best = Some((q, rot, d));
-            }
-            if attempt >= 3 && best.is_some() {
+        let mut best: Option<([f64; NQ], Point3<f64>, UnitQuaternion<f64>, f64)> = None;
+        for (k, rot) in grasp_candidates(arm).into_iter().enumerate() {
+            // Later candidates only if the preferred ones found nothing.
+            if k >= 2 && best.is_some() {
                 break;
             }
+            let pre = goal - rot * Vector3::z() * self.options.pregrasp_height;
+            for attempt in 0..4 {
+                let seed = match attempt {
+                    0 => current,
+                    1 => folded_pose(&self.scene.arm, arm),
+                    _ => {
+                        let mut s = current;
+                        for (j, v) in s.iter_mut().enumerate() {
+                            let (lo, hi) = if self.scene.arm.is_limited(j) { (self.scene.arm.lower[j], self.scene.arm.upper[j]) } else { (-3.1, 3.1) };
+                            *v = rand::Rng::random_range(&mut self.rng, lo..hi);
+                        }
+                        s
+                    }
+                };
+                let Some(q) = self.ik_world(arm, &pre, &rot, &seed, 4) else { continue };
+                let q = unwrap_to(&current, &q, self.limited());
+                // The grasp pose below must be reachable from it too, and stay clear at the grasp.
+                let Some(q_grasp) = self.ik_world(arm, goal, &rot, &q, 0) else { continue };
+                let mut full = [0.0; 2 * NQ];
+                full[(1 - arm) * NQ..(2 - arm) * NQ].copy_from_slice(&other);
+                full[arm * NQ..(arm + 1) * NQ].copy_from_slice(&q);
+                if !self.scene.is_valid_within_limits(&full) {
+                    continue;
+                }
+                full[arm * NQ..(arm + 1) * NQ].copy_from_slice(&q_grasp);
+                let margin = self.scene.margin;
+                self.scene.margin = 0.005;
+                let grasp_ok = self.scene.is_valid_within_limits(&full);
+                self.scene.margin = margin;
+                if !grasp_ok {
+                    continue;
+                }
+                let clearance = limit_clearance(&self.scene.arm, &q).min(0.5);
+                let cost = self.joint_distance(&q, &current) + 4.0 * (0.5 - clearance);
+                if best.as_ref().is_none_or(|b| cost < b.3) {
+                    best = Some((q, pre, rot, cost));
+                }
+            }
         }
-        let _ = o;
-        best.map(|(q, r, _)| (q, r))
+        best.map(|(q, p, r, _)| (q, p, r))
     }
 
     /// Plans arm `arm` (the other pinned, a moving obstacle in general) from its target to `goal_q`.
@@ -362,10 +371,9 @@ impl Expert {
             self.plan_channels = o.channels;
             let t0 = Instant::now();
             let mut record = PlanRecord { stage: o.stage.number(), arm, success: false, time_s: 0.0, iterations: 0, nodes: 0, waypoints: 0, duration_s: 0.0 };
-            if let Some((q_pre, rot)) = self.pregrasp_ik(arm, &goal, o) {
+            if let Some((q_pre, pregrasp, rot)) = self.pregrasp_ik(arm, &goal) {
                 if let Some((trajectory, iterations, nodes, waypoints)) = self.plan_to(arm, &q_pre) {
                     record = PlanRecord { success: true, iterations, nodes, waypoints, duration_s: trajectory.duration(), ..record };
-                    let pregrasp = goal + Vector3::new(0.0, 0.0, self.options.pregrasp_height);
                     self.phase[arm] = Phase::Follow { trajectory, t: 0.0, pregrasp, goal, rot };
                 }
             }
@@ -429,7 +437,7 @@ impl Expert {
         let point = Point3::new(lead.x - offset, lead.y, lead.z);
         let s = match o.stage {
             Stage::Stand => 0.0,
-            Stage::Raise => o.progress.clamp(0.0, 1.0),
+            Stage::Raise => min_jerk(o.progress),
             _ => 1.0,
         };
         let base_rot = self.main_grasp_rotation(o, s);

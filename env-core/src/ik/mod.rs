@@ -59,3 +59,13 @@ pub const GEN3_HOME: [f64; NQ] = [
     0.959_931_088_596_881_3,
     std::f64::consts::FRAC_PI_2,
 ];
+
+/// Smallest distance of a limited joint of `q` to its nearest position limit (rad); `+inf` for a
+/// model without limited joints. Used to prefer IK solutions with room to move (tracing from a
+/// configuration next to a limit forces large motions of the other joints).
+pub fn limit_clearance(model: &crate::model::ArmModel, q: &[f64; crate::model::NQ]) -> f64 {
+    (0..crate::model::NQ)
+        .filter(|&j| model.is_limited(j))
+        .map(|j| (q[j] - model.lower[j]).min(model.upper[j] - q[j]))
+        .fold(f64::INFINITY, f64::min)
+}

@@ -16,8 +16,8 @@ use crate::scene::tube::{TubeModel, TubeState};
 
 /// Finger capsule radius (m).
 pub const FINGER_RADIUS: f64 = 0.01;
-/// Finger capsule extent along the tool z axis, from the palm to just past the tool centre point (m).
-pub const FINGER_Z: [f64; 2] = [-0.075, 0.01];
+/// Finger capsule extent along the tool z axis, from the palm to the tool centre point (m).
+pub const FINGER_Z: [f64; 2] = [-0.075, 0.0];
 /// Finger centre spacing when fully open (m).
 pub const FINGER_OPEN_WIDTH: f64 = 0.11;
 /// Finger centre spacing when fully closed on nothing (m).

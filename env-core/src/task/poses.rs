@@ -32,3 +32,19 @@ pub fn hold_orientation() -> UnitQuaternion<f64> {
 pub fn tracing_target(hand: &Point3<f64>, offset_x: f64) -> Point3<f64> {
     Point3::new(hand.x - offset_x, hand.y, hand.z)
 }
+
+/// Candidate grasp orientations for arm `arm` (0 main, 1 secondary), in order of preference: from
+/// above, then tilted about the tube axis toward the arm's own side of the worker (the gripper
+/// approaching from outside), each also turned by π about the approach axis (a parallel gripper
+/// grasps equally well either way round).
+pub fn grasp_candidates(arm: usize) -> [UnitQuaternion<f64>; 10] {
+    let side = if arm == 0 { 1.0 } else { -1.0 };
+    let flip = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI);
+    let mut out = [UnitQuaternion::identity(); 10];
+    for (k, deg) in [0.0f64, 30.0, 60.0, 90.0, -30.0].iter().enumerate() {
+        let roll = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), side * deg.to_radians());
+        out[2 * k] = roll * grasp_orientation();
+        out[2 * k + 1] = roll * grasp_orientation() * flip;
+    }
+    out
+}

@@ -11,6 +11,7 @@ use crate::task::TaskVariant;
 
 /// How the 16 action channels drive the arms.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum ControlMode {
     /// Channel × torque limit is the joint torque (the original study's interface).
     Torque,
@@ -209,5 +210,60 @@ impl EnvConfig {
         }
         self.tube.validate().map_err(|e| Error::InvalidOption { name: "tube".into(), value: e, allowed: "positive sizes and mass".into() })?;
         Ok(())
+    }
+}
+
+fn merge(path: &str, base: &mut serde_json::Value, over: &serde_json::Value) -> Result<()> {
+    match (base, over) {
+        (serde_json::Value::Object(b), serde_json::Value::Object(o)) => {
+            for (k, v) in o {
+                let name = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+                match b.get_mut(k) {
+                    Some(slot) if slot.is_object() && v.is_object() => merge(&name, slot, v)?,
+                    Some(slot) => *slot = v.clone(),
+                    None => {
+                        let mut allowed: Vec<&str> = b.keys().map(|s| s.as_str()).collect();
+                        allowed.sort_unstable();
+                        return Err(Error::InvalidOption {
+                            name: name.clone(),
+                            value: "(unknown option)".into(),
+                            allowed: allowed.join(", "),
+                        });
+                    }
+                }
+            }
+            Ok(())
+        }
+        (slot, v) => {
+            *slot = v.clone();
+            Ok(())
+        }
+    }
+}
+
+impl EnvConfig {
+    /// The defaults of `task` with the fields of the JSON object `overrides` replaced (nested objects
+    /// merge field by field), validated. Unknown fields are an error listing the allowed ones.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] naming the field for unknown fields, wrongly typed values or values that
+    /// fail [`EnvConfig::validate`].
+    pub fn from_overrides(task: TaskVariant, overrides: &str) -> Result<Self> {
+        let over: serde_json::Value = serde_json::from_str(overrides)
+            .map_err(|e| Error::InvalidOption { name: "overrides".into(), value: e.to_string(), allowed: "a JSON object".into() })?;
+        let mut base = serde_json::to_value(Self::for_task(task)).expect("config serialises");
+        merge("", &mut base, &over)?;
+        let config: Self = serde_json::from_value(base).map_err(|e| Error::InvalidOption {
+            name: "config".into(),
+            value: e.to_string(),
+            allowed: "values of the documented types (see EnvConfig)".into(),
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// The configuration as JSON (all fields, for documentation and `env.unwrapped.config`).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("config serialises")
     }
 }

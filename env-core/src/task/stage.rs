@@ -102,6 +102,7 @@ pub enum TaskState {
 
 /// Which part of the task an environment runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum TaskVariant {
     /// All eight stages (`Assembly-v0`).
     Assembly,

@@ -4,6 +4,7 @@
 //! `step` reads like a recipe: validate the action (nothing is applied on error) → set arm commands →
 //! `frame_skip` × (worker script → physics step) → failure checks → observation → reward → info.
 
+pub mod batch;
 pub mod config;
 pub mod draw;
 pub mod observation;
@@ -287,6 +288,8 @@ impl Env {
 /// Sets gripper targets and joint targets / torques from a (validated) action, clipped to [−1, 1].
 fn apply_action(world: &World, state: &mut SimState, config: &EnvConfig, action: &[f32]) {
     let arm = &world.arm;
+    state.joint_target_prev = state.joint_target;
+    state.substep = 0;
     for a in 0..2 {
         let ch = &action[8 * a..8 * a + 8];
         let clip = |x: f32| f64::from(x.clamp(-1.0, 1.0));

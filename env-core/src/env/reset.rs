@@ -156,6 +156,8 @@ pub fn initial_state(world: &mut World, config: &EnvConfig, seed: u64, stage: St
         gripper: [0.0; 2],
         gripper_target: [0.0; 2],
         joint_target: fold,
+        joint_target_prev: fold,
+        substep: 0,
         torque_command: [[0.0; NQ]; 2],
         pid: [CascadePidState::new(NQ), CascadePidState::new(NQ)],
         avatar,
@@ -220,6 +222,7 @@ pub fn initial_state(world: &mut World, config: &EnvConfig, seed: u64, stage: St
     // Controllers at rest on the current configuration; holders' previous points = current.
     for a in 0..2 {
         state.joint_target[a] = state.arms[a].q;
+        state.joint_target_prev[a] = state.arms[a].q;
         state.pid[a].reset(&state.arms[a].q)?;
     }
     world.refresh_kinematics(&state);

@@ -47,7 +47,8 @@ pub struct Metrics {
     pub tracking_samples: usize,
     /// Physics steps with robot–human contact.
     pub contact_steps: usize,
-    /// Smallest robot–human distance seen (m).
+    /// Smallest robot–human distance seen (m; +∞ before the first step, written as JSON `null`).
+    #[serde(with = "inf_as_null")]
     pub min_human_distance: f64,
     /// Time at which each stage started (s; negative if not reached).
     pub stage_start_time: [f64; 8],
@@ -66,6 +67,24 @@ impl Default for Metrics {
     }
 }
 
+/// Serde for an `f64` that may be +∞ (JSON has no infinity; serde_json writes it as `null` and then
+/// refuses to read that back): written as `null`, read back as +∞.
+mod inf_as_null {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            v.serialize(s)
+        } else {
+            None::<f64>.serialize(s)
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+    }
+}
+
 /// Everything that changes during an episode; `get_state`/`set_state` serialise exactly this.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimState {
@@ -79,8 +98,13 @@ pub struct SimState {
     pub gripper: [f64; 2],
     /// Gripper targets in [0, 1].
     pub gripper_target: [f64; 2],
-    /// Joint targets of the cascade PID (joint modes).
+    /// Joint targets of the cascade PID (joint modes), as commanded for the end of this env step.
     pub joint_target: [[f64; NQ]; 2],
+    /// Joint targets at the start of this env step: within the step the PID's target ramps linearly
+    /// from these to `joint_target`, and the ramp's rate is fed forward to its velocity loop.
+    pub joint_target_prev: [[f64; NQ]; 2],
+    /// Physics steps taken in the current env step.
+    pub substep: usize,
     /// Torque commands in torque mode (N·m).
     pub torque_command: [[f64; NQ]; 2],
     /// Cascade PID states.
@@ -291,11 +315,21 @@ pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig)
                 } else {
                     None
                 };
+                // The target ramps over the env step; its rate is the velocity feed-forward.
+                let span = config.frame_skip as f64;
+                let alpha = ((state.substep + 1) as f64 / span).min(1.0);
+                let mut target = [0.0; NQ];
+                let mut rate = [0.0; NQ];
+                for j in 0..NQ {
+                    let (from, to) = (state.joint_target_prev[arm][j], state.joint_target[arm][j]);
+                    target[j] = from + alpha * (to - from);
+                    rate[j] = if state.substep < config.frame_skip { (to - from) / (span * dt) } else { 0.0 };
+                }
                 let _ = cascade_pid(
                     &world.pid_gains,
                     &mut state.pid[arm],
-                    &state.joint_target[arm],
-                    None,
+                    &target,
+                    Some(&rate),
                     &state.arms[arm].q,
                     dt,
                     ff.as_ref().map(|f| &f[..]),
@@ -319,6 +353,7 @@ pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig)
     world.effort_in_step += effort / (2 * NQ) as f64;
     // 7. Forward kinematics of the new joint positions (for the next step, contacts and observation).
     world.refresh_kinematics(state);
+    state.substep += 1;
     state.time += dt;
     state.stage_time += dt;
 }

@@ -3,6 +3,7 @@
 
 pub mod observed;
 pub mod policy;
+pub mod redundancy;
 pub mod scene;
 
 pub use policy::{Expert, ExpertOptions, PlanRecord};

@@ -25,6 +25,7 @@ use crate::task::poses::{grasp_candidates, grasp_orientation};
 use crate::task::Stage;
 
 use super::observed::{ObservationIndex, Observed};
+use super::redundancy::null_space_limit_step;
 use super::scene::PlanningScene;
 
 /// The expert's settings.
@@ -49,6 +50,12 @@ pub struct ExpertOptions {
     pub lookahead: f64,
     /// Re-plan when the worker's channels moved more than this since planning (rad or m).
     pub replan_threshold: f64,
+    /// Largest joint change per control step the tracer accepts before it holds the orientation
+    /// schedule back (rad).
+    pub max_joint_jump: f64,
+    /// Largest null-space step per control step that moves the tracing arm away from its joint
+    /// limits (rad).
+    pub null_space_step: f64,
     /// Seed of the expert's own RNG (planner, IK restarts).
     pub seed: u64,
 }
@@ -63,8 +70,10 @@ impl Default for ExpertOptions {
             max_acceleration: 1.5,
             pregrasp_height: 0.10,
             descend_time: 1.2,
-            lookahead: 0.06,
+            lookahead: 0.02,
             replan_threshold: 0.05,
+            null_space_step: 0.01,
+            max_joint_jump: 0.1,
             seed: 0,
         }
     }
@@ -119,6 +128,7 @@ pub struct Expert {
     pid: [CascadePidState; 2],
     plan_channels: Channels,
     grasp_rot: [Option<UnitQuaternion<f64>>; 2],
+    trace_s: Option<f64>,
     initialized: bool,
     prev_lift_velocity: f64,
     /// Every planning query of the episode.
@@ -164,6 +174,7 @@ impl Expert {
             pid: [CascadePidState::new(NQ), CascadePidState::new(NQ)],
             plan_channels: [0.0; 7],
             grasp_rot: [None; 2],
+            trace_s: None,
             initialized: false,
             prev_lift_velocity: 0.0,
             plans: Vec::new(),
@@ -177,6 +188,7 @@ impl Expert {
         self.phase = [Phase::Hold, Phase::Hold];
         self.initialized = false;
         self.grasp_rot = [None; 2];
+        self.trace_s = None;
         self.plans.clear();
         self.last = None;
         self.rng = ChaCha8Rng::seed_from_u64(self.options.seed);
@@ -435,17 +447,30 @@ impl Expert {
         let offset = o.arcs[hand] - o.arcs[2];
         let lead = o.hand[hand] + o.hand_vel[hand] * self.options.lookahead;
         let point = Point3::new(lead.x - offset, lead.y, lead.z);
-        let s = match o.stage {
+        let s_goal = match o.stage {
             Stage::Stand => 0.0,
             Stage::Raise => min_jerk(o.progress),
             _ => 1.0,
         };
-        let base_rot = self.main_grasp_rotation(o, s);
-        let rot = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI * s) * base_rot;
+        let base_rot = self.main_grasp_rotation(o, s_goal);
         let _ = self.scene.set_avatar(&o.channels);
-        let seed = self.targets[0];
-        if let Some(q) = self.ik_world(0, &point, &rot, &seed, 0) {
-            self.targets[0] = q;
+        // Redundancy: first slide along the self-motion manifold away from the joint limits, then
+        // solve the new tracing point from there.
+        let seed = null_space_limit_step(&self.scene.arm, &mut self.arm_data, &self.targets[0], self.options.null_space_step);
+        // Position first: the orientation schedule advances only as far as the arm can follow
+        // smoothly (no joint jumping more than `max_joint_jump` in one control step); where it cannot,
+        // the orientation waits and catches up later.
+        let s_prev = self.trace_s.unwrap_or(s_goal);
+        for s in [s_goal, 0.5 * (s_goal + s_prev), s_prev] {
+            let rot = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI * s) * base_rot;
+            if let Some(q) = self.ik_world(0, &point, &rot, &seed, 0) {
+                let jump = (0..NQ).map(|j| (q[j] - seed[j]).abs()).fold(0.0, f64::max);
+                if jump <= self.options.max_joint_jump || s == s_prev {
+                    self.targets[0] = q;
+                    self.trace_s = Some(s);
+                    return;
+                }
+            }
         }
     }
 

@@ -1,0 +1,273 @@
+//! N environments of one configuration stepped in parallel on a dedicated rayon pool (the vector env's
+//! core, DESIGN §4).
+//!
+//! The batch owns its envs and a `ThreadPool` of a fixed size; `step` validates the whole batch first
+//! (shapes, non-finite actions, envs that need a reset), so on error nothing has been stepped, then steps
+//! every env in parallel writing into caller-owned, row-major buffers. Env `i` is seeded with `seed + i`
+//! and depends on nothing else, so its trajectory is the same for every batch size and thread count.
+//! Autoreset is left to the caller ([`BatchEnv::reset_one`]); the last [`StepInfo`] of each env is kept
+//! for info dicts.
+
+use rayon::prelude::*;
+use rayon::ThreadPool;
+
+use super::{Env, EnvConfig, ResetOptions, StepInfo, ACTION_SIZE};
+use crate::error::{Error, Result};
+
+/// N environments of one configuration, stepped in parallel.
+#[derive(Debug)]
+pub struct BatchEnv {
+    envs: Vec<Env>,
+    infos: Vec<Option<StepInfo>>,
+    pool: ThreadPool,
+    threads: usize,
+    obs_size: usize,
+}
+
+impl BatchEnv {
+    /// Builds `n` environments of `config` and a pool of `threads` worker threads.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] for `n == 0`, `threads == 0`, a pool that cannot be built, or an invalid
+    /// `config` (as [`Env::new`]).
+    pub fn new(config: EnvConfig, n: usize, threads: usize) -> Result<Self> {
+        if n == 0 {
+            return Err(Error::InvalidOption {
+                name: "num_envs".into(),
+                value: "0".into(),
+                allowed: "an integer >= 1".into(),
+            });
+        }
+        if threads == 0 {
+            return Err(Error::InvalidOption {
+                name: "threads".into(),
+                value: "0".into(),
+                allowed: "an integer >= 1".into(),
+            });
+        }
+        let first = Env::new(config)?;
+        let obs_size = first.layout().size;
+        let mut envs = Vec::with_capacity(n);
+        envs.resize(n, first);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("srl-batch-{i}"))
+            .build()
+            .map_err(|e| Error::InvalidOption {
+                name: "threads".into(),
+                value: format!("{threads} ({e})"),
+                allowed: "a thread count the system can start".into(),
+            })?;
+        Ok(Self {
+            envs,
+            infos: vec![None; n],
+            pool,
+            threads,
+            obs_size,
+        })
+    }
+
+    /// Number of environments.
+    pub fn len(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// Whether the batch is empty (never: `new` requires `n >= 1`).
+    pub fn is_empty(&self) -> bool {
+        self.envs.is_empty()
+    }
+
+    /// Worker threads of the pool.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Length of one observation row.
+    pub fn obs_size(&self) -> usize {
+        self.obs_size
+    }
+
+    /// The environments.
+    pub fn envs(&self) -> &[Env] {
+        &self.envs
+    }
+
+    /// Environment `i` (panics if out of range, like slice indexing).
+    pub fn env(&self, i: usize) -> &Env {
+        &self.envs[i]
+    }
+
+    /// Environment `i`, mutably (e.g. for `set_state`; its kept info is cleared).
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] if `i` is out of range.
+    pub fn env_mut(&mut self, i: usize) -> Result<&mut Env> {
+        self.check_index(i)?;
+        self.infos[i] = None;
+        Ok(&mut self.envs[i])
+    }
+
+    /// The last step's info of every env (`None` before its first step after a reset).
+    pub fn infos(&self) -> &[Option<StepInfo>] {
+        &self.infos
+    }
+
+    /// The last step's info of env `i`.
+    pub fn info(&self, i: usize) -> Option<&StepInfo> {
+        self.infos.get(i).and_then(Option::as_ref)
+    }
+
+    /// Whether env `i` needs a reset before it can step.
+    pub fn is_done(&self, i: usize) -> bool {
+        self.envs.get(i).is_none_or(Env::is_done)
+    }
+
+    fn check_index(&self, i: usize) -> Result<()> {
+        if i >= self.envs.len() {
+            return Err(Error::InvalidOption {
+                name: "index".into(),
+                value: i.to_string(),
+                allowed: format!("0..{}", self.envs.len()),
+            });
+        }
+        Ok(())
+    }
+
+    /// Resets every env, env `i` with seed `seed + i` (wrapping), in parallel.
+    ///
+    /// # Errors
+    /// The first (lowest-index) reset error.
+    pub fn reset_all(&mut self, seed: u64) -> Result<()> {
+        self.reset_all_with(seed, ResetOptions::default())
+    }
+
+    /// [`BatchEnv::reset_all`] with reset options (the same for every env).
+    ///
+    /// # Errors
+    /// The first (lowest-index) reset error.
+    pub fn reset_all_with(&mut self, seed: u64, options: ResetOptions) -> Result<()> {
+        let envs = &mut self.envs;
+        let results: Vec<Result<()>> = self.pool.install(|| {
+            envs.par_iter_mut()
+                .enumerate()
+                .map(|(i, env)| env.reset(seed.wrapping_add(i as u64), options).map(|_| ()))
+                .collect()
+        });
+        self.infos.iter_mut().for_each(|info| *info = None);
+        results.into_iter().collect()
+    }
+
+    /// Resets env `i` with `seed` (the caller's autoreset).
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] for an index out of range; any [`Env::reset`] error.
+    pub fn reset_one(&mut self, i: usize, seed: u64) -> Result<&[f32]> {
+        self.reset_one_with(i, seed, ResetOptions::default())
+    }
+
+    /// [`BatchEnv::reset_one`] with reset options.
+    ///
+    /// # Errors
+    /// As [`BatchEnv::reset_one`].
+    pub fn reset_one_with(&mut self, i: usize, seed: u64, options: ResetOptions) -> Result<&[f32]> {
+        self.check_index(i)?;
+        self.infos[i] = None;
+        self.envs[i].reset(seed, options)
+    }
+
+    /// Copies every env's current observation into `out` (N × obs_size, row-major).
+    ///
+    /// # Errors
+    /// [`Error::WrongLength`] if `out` has the wrong length.
+    pub fn write_observations(&self, out: &mut [f32]) -> Result<()> {
+        let expected = self.envs.len() * self.obs_size;
+        if out.len() != expected {
+            return Err(Error::WrongLength {
+                name: "obs_out",
+                got: out.len(),
+                expected,
+            });
+        }
+        for (env, row) in self.envs.iter().zip(out.chunks_exact_mut(self.obs_size)) {
+            row.copy_from_slice(env.observation());
+        }
+        Ok(())
+    }
+
+    /// Steps every env with its row of `actions` (N × 16, row-major) in parallel, writing observations
+    /// (N × obs_size), rewards, terminated and truncated flags. The whole batch is validated first:
+    /// on error nothing has been stepped.
+    ///
+    /// # Errors
+    /// [`Error::WrongLength`] for a buffer of the wrong length; [`Error::NonFinite`] named
+    /// `"actions row"` with the index of the first env whose action has a NaN or infinity;
+    /// [`Error::InvalidCall`] naming the first env that was never reset or whose episode ended.
+    pub fn step(
+        &mut self,
+        actions: &[f32],
+        obs_out: &mut [f32],
+        reward_out: &mut [f64],
+        terminated_out: &mut [bool],
+        truncated_out: &mut [bool],
+    ) -> Result<()> {
+        let n = self.envs.len();
+        let lengths: [(&'static str, usize, usize); 5] = [
+            ("actions", actions.len(), n * ACTION_SIZE),
+            ("obs_out", obs_out.len(), n * self.obs_size),
+            ("reward_out", reward_out.len(), n),
+            ("terminated_out", terminated_out.len(), n),
+            ("truncated_out", truncated_out.len(), n),
+        ];
+        for (name, got, expected) in lengths {
+            if got != expected {
+                return Err(Error::WrongLength {
+                    name,
+                    got,
+                    expected,
+                });
+            }
+        }
+        if let Some(index) = actions.iter().position(|a| !a.is_finite()) {
+            return Err(Error::NonFinite {
+                name: "actions row",
+                index: index / ACTION_SIZE,
+            });
+        }
+        if let Some(i) = self.envs.iter().position(Env::is_done) {
+            let why = if self.envs[i].state().is_none() {
+                "was never reset"
+            } else {
+                "has ended its episode"
+            };
+            return Err(Error::InvalidCall(format!(
+                "env {i} {why}; call reset_one({i}, seed) before step()"
+            )));
+        }
+        let obs_size = self.obs_size;
+        let envs = &mut self.envs;
+        let infos = &mut self.infos;
+        self.pool.install(|| {
+            (
+                envs.par_iter_mut(),
+                infos.par_iter_mut(),
+                actions.par_chunks_exact(ACTION_SIZE),
+                obs_out.par_chunks_exact_mut(obs_size),
+                reward_out.par_iter_mut(),
+                terminated_out.par_iter_mut(),
+                truncated_out.par_iter_mut(),
+            )
+                .into_par_iter()
+                .try_for_each(
+                    |(env, info, action, obs, reward, terminated, truncated)| {
+                        let r = env.step(action)?;
+                        obs.copy_from_slice(env.observation());
+                        *reward = r.reward;
+                        *terminated = r.terminated;
+                        *truncated = r.truncated;
+                        *info = Some(r.info);
+                        Ok(())
+                    },
+                )
+        })
+    }
+}

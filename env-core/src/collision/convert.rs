@@ -4,8 +4,8 @@
 //! conversion between the two, and every call into parry's queries, lives in this file, so the rest of
 //! the collision module is parry-free and a parry upgrade touches one file.
 //!
-//! parry is used for the pairs with no closed form here (capsule–cuboid, cuboid–cuboid: GJK on the
-//! cores while they are apart; the depth once they overlap comes from `narrow::core_penetration`) and as the independent oracle of the closed-form paths in the tests
+//! parry is used for the one pair kind with no closed form here (cuboid–cuboid: GJK while apart; the
+//! depth once they overlap comes from `narrow::core_penetration`) and as the independent oracle of the closed-form paths in the tests
 //! ([`parry_distance`], [`parry_signed_distance`]).
 
 use nalgebra::{Isometry3, Vector3};
@@ -31,12 +31,20 @@ pub(crate) enum ParryShape {
 impl ParryShape {
     pub(crate) fn new(shape: &Shape) -> Self {
         match *shape {
-            Shape::Capsule { half_length, radius } => ParryShape::Capsule(
-                Segment::new(Vector::new(0.0, 0.0, -half_length), Vector::new(0.0, 0.0, half_length)),
+            Shape::Capsule {
+                half_length,
+                radius,
+            } => ParryShape::Capsule(
+                Segment::new(
+                    Vector::new(0.0, 0.0, -half_length),
+                    Vector::new(0.0, 0.0, half_length),
+                ),
                 radius,
             ),
             Shape::Sphere { radius } => ParryShape::Ball(Ball::new(radius)),
-            Shape::Cuboid { half_extents } => ParryShape::Cuboid(Cuboid::new(vector(&half_extents))),
+            Shape::Cuboid { half_extents } => {
+                ParryShape::Cuboid(Cuboid::new(vector(&half_extents)))
+            }
             Shape::HalfSpace => ParryShape::HalfSpace(HalfSpace::new(Vector::Z)),
         }
     }
@@ -142,7 +150,10 @@ pub fn parry_signed_distance(
 ) -> Option<f64> {
     let whole = |s: &Shape| -> Box<dyn parry3d_f64::shape::Shape> {
         match *s {
-            Shape::Capsule { half_length, radius } => Box::new(Capsule::new_z(half_length, radius)),
+            Shape::Capsule {
+                half_length,
+                radius,
+            } => Box::new(Capsule::new_z(half_length, radius)),
             Shape::Sphere { radius } => Box::new(Ball::new(radius)),
             Shape::Cuboid { half_extents } => Box::new(Cuboid::new(vector(&half_extents))),
             Shape::HalfSpace => Box::new(HalfSpace::new(Vector::Z)),

@@ -22,6 +22,13 @@ pub struct CollisionData {
     pub(crate) geom_world: Vec<WorldGeom>,
     /// Bounding-sphere centre of each geom in the world (`n_geoms`).
     pub(crate) geom_bound_centre: Vec<Vector3<f64>>,
+    /// Cumulative motion bound of each geom, m (`n_geoms`): the sum over pose updates of the largest
+    /// displacement of any point of the geom. Grows monotonically.
+    pub(crate) geom_motion: Vec<f64>,
+    /// Per pair (`n_pairs`): its last exact distance plus both geoms' motion bounds at that time, so
+    /// that the distance now is at least `pair_key − geom_motion[a] − geom_motion[b]` (`−∞` before the
+    /// first evaluation: prunes nothing).
+    pub(crate) pair_key: Vec<f64>,
     /// Per-geom enable flag (`n_geoms`).
     geom_enabled: Vec<bool>,
     /// Per-pair enable flag set by the caller (`n_pairs`).
@@ -32,6 +39,8 @@ pub struct CollisionData {
     pub(crate) hint_min: usize,
     /// Pair that ended the last successful `any_within` (tested first next time).
     pub(crate) hint_hit: usize,
+    /// Candidate pairs of the current query (capacity `n_pairs`, never reallocated).
+    pub(crate) scratch: Vec<u32>,
     /// Result buffer of `contacts` (capacity `n_pairs`, never reallocated).
     pub(crate) contacts: Vec<DistanceReport>,
 }
@@ -43,13 +52,22 @@ impl CollisionData {
         let n_pairs = model.pairs().len();
         let mut data = Self {
             world_from_geom: vec![Isometry3::identity(); n],
-            geom_world: vec![WorldGeom::HalfSpace { normal: Vector3::z(), offset: 0.0 }; n],
+            geom_world: vec![
+                WorldGeom::HalfSpace {
+                    normal: Vector3::z(),
+                    offset: 0.0
+                };
+                n
+            ],
             geom_bound_centre: vec![Vector3::zeros(); n],
+            geom_motion: vec![0.0; n],
+            pair_key: vec![f64::NEG_INFINITY; n_pairs],
             geom_enabled: vec![true; n],
             pair_enabled: vec![true; n_pairs],
             pair_active: vec![true; n_pairs],
             hint_min: NO_HINT,
             hint_hit: NO_HINT,
+            scratch: Vec::with_capacity(n_pairs),
             contacts: Vec::with_capacity(n_pairs),
         };
         for (g, desc) in model.geoms().iter().enumerate() {
@@ -70,8 +88,16 @@ impl CollisionData {
         geom: usize,
         world_from_frame: &Isometry3<f64>,
     ) -> Result<()> {
-        let desc = model.geoms().get(geom).ok_or_else(|| bad_geom(geom, model))?;
-        self.refresh(model, geom, world_from_frame * desc.frame_from_geom);
+        let desc = model
+            .geoms()
+            .get(geom)
+            .ok_or_else(|| bad_geom(geom, model))?;
+        let pose = if model.geom_on_frame[geom] {
+            *world_from_frame
+        } else {
+            world_from_frame * desc.frame_from_geom
+        };
+        self.refresh(model, geom, pose);
         Ok(())
     }
 
@@ -100,6 +126,21 @@ impl CollisionData {
 
     #[inline]
     fn refresh(&mut self, model: &CollisionModel, geom: usize, pose: Isometry3<f64>) {
+        // Largest displacement of any point within the bounding radius ρ of the centre:
+        // |Δc| + 2ρ·sin(θ/2), θ the relative rotation angle; sin(θ/2) = |imag(q_old⁻¹ q_new)|, which
+        // has no cancellation for small θ. Inflated by 1e-12 relative + 1e-15 m against rounding.
+        let old = &self.world_from_geom[geom];
+        let shift = (pose.translation.vector - old.translation.vector).norm();
+        let sin_half = (old.rotation.inverse() * pose.rotation).imag().norm();
+        let turn = if sin_half > 0.0 {
+            2.0 * model.geom_bound_radius(geom) * sin_half
+        } else {
+            0.0
+        };
+        let moved = shift + turn;
+        if moved > 0.0 {
+            self.geom_motion[geom] += moved * (1.0 + 1e-12) + 1e-15;
+        }
         self.geom_world[geom] = WorldGeom::new(&model.geoms()[geom].shape, &pose);
         self.geom_bound_centre[geom] = pose.translation.vector;
         self.world_from_geom[geom] = pose;

@@ -17,13 +17,13 @@
 //! **Signed distances.** Every distance is signed: positive = separation, negative = penetration depth.
 //! It is the exact translational depth for every pair: closed forms for capsule–capsule,
 //! capsule–sphere, sphere–sphere, sphere–cuboid and anything–half-space; the separating-axis theorem
-//! for capsule–cuboid and cuboid–cuboid once their cores overlap.
+//! for capsule–cuboid and cuboid–cuboid once their cores (segment, box) overlap.
 //!
 //! **Narrow phase.** Closed forms after C. Ericson, *Real-Time Collision Detection* (2005), §5.1
-//! (segment–segment in a cross-product form that stays accurate for near-parallel segments), parry3d's
-//! GJK (`query::distance`, `query::closest_points`) between the cores of separated capsule–cuboid and
-//! cuboid–cuboid pairs (a capsule enters as its segment: GJK on polytopes is exact, on round caps it
-//! stops at ~1e-5 m), separating axes for their depth (parry's EPA allocates); the closed forms are cross-checked against
+//! (segment–segment in a cross-product form that stays accurate for near-parallel segments;
+//! segment–box as a convex piecewise quadratic), parry3d's GJK (`query::distance`,
+//! `query::closest_points`) for separated cuboid–cuboid pairs, separating axes for the depth of
+//! overlapping capsule–cuboid and cuboid–cuboid pairs (parry's EPA allocates); the closed forms are cross-checked against
 //! parry in `tests/collision.rs`. All nalgebra ↔ glam/parry conversion is in `convert.rs`.
 //!
 //! **Contacts are events**: reported, penalised, optionally ending an episode, never resolved by

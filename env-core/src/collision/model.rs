@@ -1,5 +1,7 @@
 //! The constant collision model: geoms, and the candidate pairs generated once from group rules.
 
+use nalgebra::Isometry3;
+
 use super::convert::ParryShape;
 use super::shape::{GeomDesc, Group, Shape};
 use crate::error::{Error, Result};
@@ -55,6 +57,9 @@ pub struct CollisionModel {
     geoms: Vec<GeomDesc>,
     /// Bounding-sphere radius of each geom, m (`n_geoms`; infinite for a half-space).
     geom_bound_radius: Vec<f64>,
+    /// Whether each geom's `frame_from_geom` is the identity (`n_geoms`): its pose update skips the
+    /// composition.
+    pub(crate) geom_on_frame: Vec<bool>,
     /// parry's version of each shape (`n_geoms`).
     pub(crate) geom_parry: Vec<ParryShape>,
     /// Candidate pairs (`n_pairs`), in rule order, then `geom_a`, then `geom_b`.
@@ -89,7 +94,10 @@ impl CollisionModel {
     ) -> Result<Self> {
         let n = geoms.len();
         if n >= u32::MAX as usize {
-            return Err(Error::InvalidModel { field: "geoms".into(), reason: "too many".into() });
+            return Err(Error::InvalidModel {
+                field: "geoms".into(),
+                reason: "too many".into(),
+            });
         }
         for (i, g) in geoms.iter().enumerate() {
             g.shape.validate(&format!("geoms[{i}].shape"))?;
@@ -111,6 +119,10 @@ impl CollisionModel {
         }
         let geom_bound_radius: Vec<f64> = geoms.iter().map(|g| g.shape.bounding_radius()).collect();
         let geom_parry = geoms.iter().map(|g| ParryShape::new(&g.shape)).collect();
+        let geom_on_frame = geoms
+            .iter()
+            .map(|g| g.frame_from_geom == Isometry3::identity())
+            .collect();
         let mut pairs = Vec::new();
         let mut pair_lookup = vec![NO_PAIR; n * n];
         for &(ga, gb) in rules {
@@ -122,7 +134,9 @@ impl CollisionModel {
                         || (ga == gb && j < i)
                         || pair_lookup[i * n + j] != NO_PAIR
                         || (plane_i && plane_j)
-                        || excluded.iter().any(|&(x, y)| (x, y) == (i, j) || (y, x) == (i, j));
+                        || excluded
+                            .iter()
+                            .any(|&(x, y)| (x, y) == (i, j) || (y, x) == (i, j));
                     if skip {
                         continue;
                     }
@@ -134,13 +148,24 @@ impl CollisionModel {
                         geom_b: j,
                         bit_a: geoms[i].group.mask().0,
                         bit_b: geoms[j].group.mask().0,
-                        kind: if plane_i || plane_j { PairKind::HalfSpace } else { PairKind::Bounded },
+                        kind: if plane_i || plane_j {
+                            PairKind::HalfSpace
+                        } else {
+                            PairKind::Bounded
+                        },
                         bound_sum: geom_bound_radius[i] + geom_bound_radius[j],
                     });
                 }
             }
         }
-        Ok(Self { geoms, geom_bound_radius, geom_parry, pairs, pair_lookup })
+        Ok(Self {
+            geoms,
+            geom_bound_radius,
+            geom_on_frame,
+            geom_parry,
+            pairs,
+            pair_lookup,
+        })
     }
 
     /// The geoms, in construction order.

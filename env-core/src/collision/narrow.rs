@@ -29,7 +29,11 @@ pub(crate) struct SignedDistance {
 impl SignedDistance {
     #[inline]
     fn swapped(self) -> Self {
-        Self { distance: self.distance, point_a: self.point_b, point_b: self.point_a }
+        Self {
+            distance: self.distance,
+            point_a: self.point_b,
+            point_b: self.point_a,
+        }
     }
 }
 
@@ -37,12 +41,20 @@ impl SignedDistance {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum WorldGeom {
     /// Core segment `a`–`b`.
-    Capsule { a: Vector3<f64>, b: Vector3<f64>, radius: f64 },
+    Capsule {
+        a: Vector3<f64>,
+        b: Vector3<f64>,
+        radius: f64,
+    },
     /// Centre.
     Sphere { centre: Vector3<f64>, radius: f64 },
     /// Centre, rotation (columns = box axes in world), half extents. Handled by parry except against a
     /// sphere or a half-space.
-    Cuboid { centre: Vector3<f64>, axes: Matrix3<f64>, half_extents: Vector3<f64> },
+    Cuboid {
+        centre: Vector3<f64>,
+        axes: Matrix3<f64>,
+        half_extents: Vector3<f64>,
+    },
     /// Solid `{p : normal·p ≤ offset}`.
     HalfSpace { normal: Vector3<f64>, offset: f64 },
 }
@@ -54,9 +66,16 @@ impl WorldGeom {
         let centre = world_from_geom.translation.vector;
         let z = world_from_geom.rotation * Vector3::z();
         match *shape {
-            Shape::Capsule { half_length, radius } => {
+            Shape::Capsule {
+                half_length,
+                radius,
+            } => {
                 let half = z * half_length;
-                WorldGeom::Capsule { a: centre - half, b: centre + half, radius }
+                WorldGeom::Capsule {
+                    a: centre - half,
+                    b: centre + half,
+                    radius,
+                }
             }
             Shape::Sphere { radius } => WorldGeom::Sphere { centre, radius },
             Shape::Cuboid { half_extents } => WorldGeom::Cuboid {
@@ -64,7 +83,10 @@ impl WorldGeom {
                 axes: *world_from_geom.rotation.to_rotation_matrix().matrix(),
                 half_extents,
             },
-            Shape::HalfSpace => WorldGeom::HalfSpace { normal: z, offset: z.dot(&centre) },
+            Shape::HalfSpace => WorldGeom::HalfSpace {
+                normal: z,
+                offset: z.dot(&centre),
+            },
         }
     }
 }
@@ -101,7 +123,11 @@ pub(crate) fn segment_segment_params(
     let n = d1.cross(&d2);
     let denom = n.norm_squared();
     // Closest point of the infinite lines, clamped to segment 1; parallel lines: any s, take 0.
-    let mut s = if denom > TINY { (n.dot(&d2.cross(&r)) / denom).clamp(0.0, 1.0) } else { 0.0 };
+    let mut s = if denom > TINY {
+        (n.dot(&d2.cross(&r)) / denom).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let mut t = (b * s + f) / e;
     if t < 0.0 {
         t = 0.0;
@@ -128,7 +154,11 @@ fn segment_point_param(a: &Vector3<f64>, b: &Vector3<f64>, p: &Vector3<f64>) -> 
 /// A unit vector orthogonal to `v` (any, deterministic); `+z` for a zero `v`.
 #[inline]
 fn any_perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
-    let w = if v.x.abs() < 0.57 { Vector3::x() } else { Vector3::y() };
+    let w = if v.x.abs() < 0.57 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
     let p = v.cross(&w);
     let n2 = p.norm_squared();
     if n2 > TINY {
@@ -156,7 +186,11 @@ fn balls(
     } else {
         (0.0, fallback())
     };
-    SignedDistance { distance: d - ra - rb, point_a: ca + n * ra, point_b: cb - n * rb }
+    SignedDistance {
+        distance: d - ra - rb,
+        point_a: ca + n * ra,
+        point_b: cb - n * rb,
+    }
 }
 
 /// Capsule `(a1 b1, r1)` vs capsule `(a2 b2, r2)`.
@@ -221,10 +255,18 @@ fn sphere_cuboid(
         let d = d2.sqrt();
         let n_world = axes * (delta / d);
         let on_box = centre + axes * clamped;
-        return SignedDistance { distance: d - r, point_a: c - n_world * r, point_b: on_box };
+        return SignedDistance {
+            distance: d - r,
+            point_a: c - n_world * r,
+            point_b: on_box,
+        };
     }
     // Centre inside (or on) the box: leave through the nearest face.
-    let gaps = Vector3::new(h.x - local.x.abs(), h.y - local.y.abs(), h.z - local.z.abs());
+    let gaps = Vector3::new(
+        h.x - local.x.abs(),
+        h.y - local.y.abs(),
+        h.z - local.z.abs(),
+    );
     let axis = gaps.imin();
     let sign = if local[axis] >= 0.0 { 1.0 } else { -1.0 };
     let mut on_face = local;
@@ -237,14 +279,130 @@ fn sphere_cuboid(
     }
 }
 
+/// Capsule `(a b, r)` vs cuboid `(centre, axes, h)`, exact, while the core segment misses the box;
+/// `None` once it touches or enters it (the depth then comes from [`core_penetration`]).
+///
+/// In the box frame the squared distance of the segment point `p(s) = p0 + s·d` to the box is
+/// `Σ_i max(0, |p_i(s)| − h_i)²`: convex and piecewise quadratic in `s`, with at most six breakpoints
+/// where `p_i(s) = ±h_i` (cf. Ericson §5.1.3 for the point case, §5.1.9 for the piecewise treatment of
+/// segments). Each piece is minimised in closed form; the smallest piece minimum is the distance.
+#[inline]
+fn capsule_cuboid(
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    r: f64,
+    centre: &Vector3<f64>,
+    axes: &Matrix3<f64>,
+    h: &Vector3<f64>,
+) -> Option<SignedDistance> {
+    let p0 = axes.tr_mul(&(a - centre));
+    let d = axes.tr_mul(&(b - a));
+    // Breakpoints in (0, 1), then 0 and 1; sorted (at most 8 values).
+    let mut cuts = [0.0f64; 8];
+    let mut n = 0;
+    cuts[n] = 0.0;
+    n += 1;
+    for i in 0..3 {
+        if d[i] != 0.0 {
+            for bound in [h[i], -h[i]] {
+                let s = (bound - p0[i]) / d[i];
+                if s > 0.0 && s < 1.0 {
+                    cuts[n] = s;
+                    n += 1;
+                }
+            }
+        }
+    }
+    cuts[n] = 1.0;
+    n += 1;
+    let cuts = &mut cuts[..n];
+    for i in 1..n {
+        let mut j = i;
+        while j > 0 && cuts[j - 1] > cuts[j] {
+            cuts.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    let dist2_at = |s: f64| -> f64 {
+        let p = p0 + d * s;
+        let mut acc = 0.0;
+        for i in 0..3 {
+            let excess = p[i].abs() - h[i];
+            if excess > 0.0 {
+                acc += excess * excess;
+            }
+        }
+        acc
+    };
+    let (mut best_s, mut best) = (0.0, dist2_at(0.0));
+    for w in cuts.windows(2) {
+        let (lo, hi) = (w[0], w[1]);
+        if hi <= lo {
+            continue;
+        }
+        // On (lo, hi) each axis is either inside its slab or outside on a fixed side: a quadratic.
+        let mid = 0.5 * (lo + hi);
+        let (mut qa, mut qb) = (0.0, 0.0);
+        for i in 0..3 {
+            let v = p0[i] + d[i] * mid;
+            let offset = if v > h[i] {
+                p0[i] - h[i]
+            } else if v < -h[i] {
+                p0[i] + h[i]
+            } else {
+                continue;
+            };
+            qa += d[i] * d[i];
+            qb += offset * d[i];
+        }
+        // No axis outside: the segment is inside the box on this piece.
+        let s = if qa > 0.0 {
+            (-qb / qa).clamp(lo, hi)
+        } else {
+            mid
+        };
+        for s in [s, hi] {
+            let v = dist2_at(s);
+            if v < best {
+                best = v;
+                best_s = s;
+            }
+        }
+    }
+    // Touching or entering (to rounding: 1e-12 m): the SAT depth takes over.
+    if best <= 1.0e-24 {
+        return None;
+    }
+    let on_segment_local = p0 + d * best_s;
+    let on_box_local = Vector3::new(
+        on_segment_local.x.clamp(-h.x, h.x),
+        on_segment_local.y.clamp(-h.y, h.y),
+        on_segment_local.z.clamp(-h.z, h.z),
+    );
+    let core = best.sqrt();
+    let n_world = axes * ((on_box_local - on_segment_local) / core);
+    let on_segment = a + (b - a) * best_s;
+    Some(SignedDistance {
+        distance: core - r,
+        point_a: on_segment + n_world * r,
+        point_b: centre + axes * on_box_local,
+    })
+}
+
 /// Any shape except a half-space vs the half-space `{p : n·p ≤ o}`: the support point of the shape in
 /// direction `−n` against the plane.
 #[inline]
 fn geom_halfspace(g: &WorldGeom, n: &Vector3<f64>, o: f64) -> SignedDistance {
     let (deepest, radius) = match g {
-        WorldGeom::Capsule { a, b, radius } => (if n.dot(a) <= n.dot(b) { *a } else { *b }, *radius),
+        WorldGeom::Capsule { a, b, radius } => {
+            (if n.dot(a) <= n.dot(b) { *a } else { *b }, *radius)
+        }
         WorldGeom::Sphere { centre, radius } => (*centre, *radius),
-        WorldGeom::Cuboid { centre, axes, half_extents } => {
+        WorldGeom::Cuboid {
+            centre,
+            axes,
+            half_extents,
+        } => {
             let mut p = *centre;
             for i in 0..3 {
                 let axis = axes.column(i);
@@ -257,7 +415,11 @@ fn geom_halfspace(g: &WorldGeom, n: &Vector3<f64>, o: f64) -> SignedDistance {
     };
     let core_height = n.dot(&deepest) - o;
     let point_a = deepest - n * radius;
-    SignedDistance { distance: core_height - radius, point_a, point_b: deepest - n * core_height }
+    SignedDistance {
+        distance: core_height - radius,
+        point_a,
+        point_b: deepest - n * core_height,
+    }
 }
 
 /// Signed distance of two *overlapping* polyhedral cores (segment or box), each dilated by a radius,
@@ -283,7 +445,11 @@ pub(crate) fn core_penetration(ga: &WorldGeom, gb: &WorldGeom) -> Option<SignedD
         let (a0, a1) = core_a.interval(&l);
         let (b0, b1) = core_b.interval(&l);
         // Push B along +l by a1 − b0, or along −l by b1 − a0.
-        let (depth, n) = if a1 - b0 <= b1 - a0 { (a1 - b0, l) } else { (b1 - a0, -l) };
+        let (depth, n) = if a1 - b0 <= b1 - a0 {
+            (a1 - b0, l)
+        } else {
+            (b1 - a0, -l)
+        };
         if depth < best_depth {
             best_depth = depth;
             best_n = n;
@@ -304,23 +470,40 @@ pub(crate) fn core_penetration(ga: &WorldGeom, gb: &WorldGeom) -> Option<SignedD
     }
     let distance = -best_depth - ra - rb;
     let point_a = core_a.support(&best_n) + best_n * ra;
-    Some(SignedDistance { distance, point_a, point_b: point_a + best_n * distance })
+    Some(SignedDistance {
+        distance,
+        point_a,
+        point_b: point_a + best_n * distance,
+    })
 }
 
 /// A polyhedral core: a capsule's segment or a box.
 #[derive(Clone, Copy)]
 enum Core {
     Segment(Vector3<f64>, Vector3<f64>),
-    Box { centre: Vector3<f64>, axes: Matrix3<f64>, half_extents: Vector3<f64> },
+    Box {
+        centre: Vector3<f64>,
+        axes: Matrix3<f64>,
+        half_extents: Vector3<f64>,
+    },
 }
 
 impl Core {
     fn of(g: &WorldGeom) -> Option<(Core, f64)> {
         match *g {
             WorldGeom::Capsule { a, b, radius } => Some((Core::Segment(a, b), radius)),
-            WorldGeom::Cuboid { centre, axes, half_extents } => {
-                Some((Core::Box { centre, axes, half_extents }, 0.0))
-            }
+            WorldGeom::Cuboid {
+                centre,
+                axes,
+                half_extents,
+            } => Some((
+                Core::Box {
+                    centre,
+                    axes,
+                    half_extents,
+                },
+                0.0,
+            )),
             _ => None,
         }
     }
@@ -329,7 +512,14 @@ impl Core {
     fn directions(&self) -> ([Vector3<f64>; 3], usize) {
         match self {
             Core::Segment(a, b) => ([b - a, Vector3::zeros(), Vector3::zeros()], 1),
-            Core::Box { axes, .. } => ([axes.column(0).into(), axes.column(1).into(), axes.column(2).into()], 3),
+            Core::Box { axes, .. } => (
+                [
+                    axes.column(0).into(),
+                    axes.column(1).into(),
+                    axes.column(2).into(),
+                ],
+                3,
+            ),
         }
     }
 
@@ -340,7 +530,11 @@ impl Core {
                 let (pa, pb) = (a.dot(l), b.dot(l));
                 (pa.min(pb), pa.max(pb))
             }
-            Core::Box { centre, axes, half_extents } => {
+            Core::Box {
+                centre,
+                axes,
+                half_extents,
+            } => {
                 let m = centre.dot(l);
                 let r = (axes.tr_mul(l)).abs().dot(half_extents);
                 (m - r, m + r)
@@ -358,7 +552,11 @@ impl Core {
                     *b
                 }
             }
-            Core::Box { centre, axes, half_extents } => {
+            Core::Box {
+                centre,
+                axes,
+                half_extents,
+            } => {
                 let local = axes.tr_mul(n);
                 let corner = Vector3::new(
                     half_extents.x.copysign(local.x),
@@ -371,32 +569,81 @@ impl Core {
     }
 }
 
-/// Closed-form signed distance of a pair, or `None` for the pairs left to parry (capsule–cuboid,
-/// cuboid–cuboid) and the meaningless half-space–half-space.
+/// Closed-form signed distance of a pair, or `None` for the pairs left to parry (cuboid–cuboid) and
+/// the meaningless half-space–half-space.
 #[inline]
 pub(crate) fn closed_form(ga: &WorldGeom, gb: &WorldGeom) -> Option<SignedDistance> {
     use WorldGeom::*;
     Some(match (ga, gb) {
-        (Capsule { a: a1, b: b1, radius: r1 }, Capsule { a: a2, b: b2, radius: r2 }) => {
-            capsule_capsule(a1, b1, *r1, a2, b2, *r2)
-        }
+        (
+            Capsule {
+                a: a1,
+                b: b1,
+                radius: r1,
+            },
+            Capsule {
+                a: a2,
+                b: b2,
+                radius: r2,
+            },
+        ) => capsule_capsule(a1, b1, *r1, a2, b2, *r2),
         (Capsule { a, b, radius: ra }, Sphere { centre, radius: rb }) => {
             capsule_sphere(a, b, *ra, centre, *rb)
         }
         (Sphere { centre, radius: ra }, Capsule { a, b, radius: rb }) => {
             capsule_sphere(a, b, *rb, centre, *ra).swapped()
         }
-        (Sphere { centre: ca, radius: ra }, Sphere { centre: cb, radius: rb }) => {
-            balls(ca, *ra, cb, *rb, Vector3::z)
-        }
+        (
+            Sphere {
+                centre: ca,
+                radius: ra,
+            },
+            Sphere {
+                centre: cb,
+                radius: rb,
+            },
+        ) => balls(ca, *ra, cb, *rb, Vector3::z),
         (HalfSpace { .. }, HalfSpace { .. }) => return None,
         (_, HalfSpace { normal, offset }) => geom_halfspace(ga, normal, *offset),
         (HalfSpace { normal, offset }, _) => geom_halfspace(gb, normal, *offset).swapped(),
-        (Sphere { centre: c, radius }, Cuboid { centre, axes, half_extents }) => {
-            sphere_cuboid(c, *radius, centre, axes, half_extents)
+        (
+            Sphere { centre: c, radius },
+            Cuboid {
+                centre,
+                axes,
+                half_extents,
+            },
+        ) => sphere_cuboid(c, *radius, centre, axes, half_extents),
+        (
+            Cuboid {
+                centre,
+                axes,
+                half_extents,
+            },
+            Sphere { centre: c, radius },
+        ) => sphere_cuboid(c, *radius, centre, axes, half_extents).swapped(),
+        (
+            Capsule { a, b, radius },
+            Cuboid {
+                centre,
+                axes,
+                half_extents,
+            },
+        ) => {
+            return capsule_cuboid(a, b, *radius, centre, axes, half_extents)
+                .or_else(|| core_penetration(ga, gb));
         }
-        (Cuboid { centre, axes, half_extents }, Sphere { centre: c, radius }) => {
-            sphere_cuboid(c, *radius, centre, axes, half_extents).swapped()
+        (
+            Cuboid {
+                centre,
+                axes,
+                half_extents,
+            },
+            Capsule { a, b, radius },
+        ) => {
+            return capsule_cuboid(a, b, *radius, centre, axes, half_extents)
+                .or_else(|| core_penetration(gb, ga))
+                .map(SignedDistance::swapped);
         }
         _ => return None,
     })

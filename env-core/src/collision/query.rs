@@ -3,9 +3,12 @@
 //! Each query walks the candidate pairs of the model that are active in the data and selected by a
 //! [`PairFilter`]. A pair's exact distance is computed only when its bounding spheres could beat the
 //! current bound (`|c_a − c_b| − r_a − r_b`, compared squared, no square root); half-space pairs are
-//! evaluated exactly (the exact test is as cheap as the bound). Exact distances are closed forms
-//! (Ericson; see `narrow.rs`) except capsule–cuboid and cuboid–cuboid: parry's GJK between the cores
-//! while they are apart, the separating-axis depth once they overlap.
+//! evaluated exactly (the exact test is as cheap as the bound). `min_distance` and `contacts` also
+//! skip a pair whose last exact distance, less the motion of its two geoms since (accumulated by the
+//! pose setters), cannot beat the bound: between consecutive physics steps almost every pair is
+//! settled by that one subtraction. Exact distances are closed forms
+//! (Ericson; see `narrow.rs`) except cuboid–cuboid: parry's GJK while apart, the separating-axis
+//! depth once they overlap.
 
 use nalgebra::{Isometry3, Point3};
 
@@ -37,22 +40,35 @@ pub struct PairFilter {
 
 impl PairFilter {
     /// Every candidate pair.
-    pub const ALL: PairFilter = PairFilter { a: GroupMask::ALL, b: GroupMask::ALL };
+    pub const ALL: PairFilter = PairFilter {
+        a: GroupMask::ALL,
+        b: GroupMask::ALL,
+    };
     /// Robot–human: either arm vs the avatar (the environment's `min_human_distance`).
-    pub const ROBOT_HUMAN: PairFilter = PairFilter { a: GroupMask::ARMS, b: GroupMask::AVATAR };
+    pub const ROBOT_HUMAN: PairFilter = PairFilter {
+        a: GroupMask::ARMS,
+        b: GroupMask::AVATAR,
+    };
     /// Everything the arms can hit: the other arm, avatar, tube, floor, obstacles (the planner's check).
-    pub const ROBOT_ALL: PairFilter = PairFilter { a: GroupMask::ARMS, b: GroupMask::ALL };
+    pub const ROBOT_ALL: PairFilter = PairFilter {
+        a: GroupMask::ARMS,
+        b: GroupMask::ALL,
+    };
 
     /// Pairs between the groups in `a` and the groups in `b`.
     pub fn between(a: impl Into<GroupMask>, b: impl Into<GroupMask>) -> Self {
-        Self { a: a.into(), b: b.into() }
+        Self {
+            a: a.into(),
+            b: b.into(),
+        }
     }
 
     /// Whether `pair` is selected.
     #[inline]
     pub fn selects(&self, pair: &CollisionPair) -> bool {
         let (fa, fb) = (self.a.0, self.b.0);
-        (fa & pair.bit_a != 0 && fb & pair.bit_b != 0) || (fa & pair.bit_b != 0 && fb & pair.bit_a != 0)
+        ((fa & pair.bit_a) != 0) & ((fb & pair.bit_b) != 0)
+            | ((fa & pair.bit_b) != 0) & ((fb & pair.bit_a) != 0)
     }
 }
 
@@ -80,7 +96,12 @@ pub struct DistanceReport {
 
 /// Exact signed distance of pair `p`; witness points only when `with_points`.
 #[inline]
-fn exact(model: &CollisionModel, data: &CollisionData, p: usize, with_points: bool) -> SignedDistance {
+fn exact(
+    model: &CollisionModel,
+    data: &CollisionData,
+    p: usize,
+    with_points: bool,
+) -> SignedDistance {
     let pair = &model.pairs()[p];
     let (a, b) = (pair.geom_a, pair.geom_b);
     let (ga, gb) = (&data.geom_world[a], &data.geom_world[b]);
@@ -98,15 +119,45 @@ fn exact(model: &CollisionModel, data: &CollisionData, p: usize, with_points: bo
         .unwrap_or(NAN_DISTANCE)
 }
 
-/// Whether the bounding spheres of pair `p` leave room for a distance below `bound`.
+/// Whether pair `p`'s last exact distance, less the motion of its geoms since, leaves room for a
+/// distance below `bound` (temporal coherence; always true before the first evaluation).
+#[inline(always)]
+fn cache_may_be_below(data: &CollisionData, pair: &CollisionPair, p: usize, bound: f64) -> bool {
+    let lower = data.pair_key[p] - data.geom_motion[pair.geom_a] - data.geom_motion[pair.geom_b];
+    lower - PRUNE_SLACK < bound
+}
+
+/// Remembers `distance` as pair `p`'s last exact distance.
 #[inline]
+fn remember(data: &mut CollisionData, pair: &CollisionPair, p: usize, distance: f64) {
+    data.pair_key[p] = distance + data.geom_motion[pair.geom_a] + data.geom_motion[pair.geom_b];
+}
+
+/// Exact distance of pair `p` (no witness points), out of line.
+#[inline(never)]
+fn exact_distance(model: &CollisionModel, data: &CollisionData, p: usize) -> f64 {
+    exact(model, data, p, false).distance
+}
+
+/// Exact distance of pair `p` (no witness points), remembered for [`cache_may_be_below`]. Kept out of
+/// line so that the scanning loops stay small.
+#[inline(never)]
+fn exact_cached(model: &CollisionModel, data: &mut CollisionData, p: usize) -> f64 {
+    let d = exact(model, data, p, false).distance;
+    remember(data, &model.pairs()[p], p, d);
+    d
+}
+
+/// Whether the bounding spheres of pair `p` leave room for a distance below `bound`.
+#[inline(always)]
 fn may_be_below(data: &CollisionData, pair: &CollisionPair, bound: f64) -> bool {
     if pair.kind == PairKind::HalfSpace {
         return true;
     }
     let reach = bound + pair.bound_sum + PRUNE_SLACK;
     reach > 0.0
-        && (data.geom_bound_centre[pair.geom_a] - data.geom_bound_centre[pair.geom_b]).norm_squared()
+        && (data.geom_bound_centre[pair.geom_a] - data.geom_bound_centre[pair.geom_b])
+            .norm_squared()
             < reach * reach
 }
 
@@ -123,6 +174,36 @@ fn lower_bound(model: &CollisionModel, data: &CollisionData, p: usize) -> f64 {
     }
 }
 
+/// Replaces `out` by the selected active pairs (but `skip`) that may be below `bound`, by cached
+/// distance and motion, then bounding spheres. `out` has capacity `n_pairs`: no allocation.
+#[inline]
+fn candidates(
+    model: &CollisionModel,
+    data: &CollisionData,
+    filter: &PairFilter,
+    bound: f64,
+    skip: usize,
+    out: &mut Vec<u32>,
+) {
+    out.clear();
+    let pairs = model.pairs();
+    let n = pairs.len();
+    let (active, keys) = (&data.pair_active[..n], &data.pair_key[..n]);
+    let motion = &data.geom_motion[..];
+    let threshold = bound + PRUNE_SLACK;
+    for p in 0..n {
+        let pair = &pairs[p];
+        // Branch-free first stage (`&`, not `&&`): mask, filter and cached bound together.
+        let lower = keys[p] - motion[pair.geom_a] - motion[pair.geom_b];
+        if active[p] & filter.selects(pair) & (lower < threshold)
+            && may_be_below(data, pair, bound)
+            && p != skip
+        {
+            out.push(p as u32);
+        }
+    }
+}
+
 #[inline]
 fn report(pair: &CollisionPair, d: SignedDistance) -> DistanceReport {
     DistanceReport {
@@ -134,7 +215,7 @@ fn report(pair: &CollisionPair, d: SignedDistance) -> DistanceReport {
     }
 }
 
-#[inline]
+#[inline(always)]
 fn selected(data: &CollisionData, filter: &PairFilter, pair: &CollisionPair, p: usize) -> bool {
     data.pair_active[p] && filter.selects(pair)
 }
@@ -142,8 +223,10 @@ fn selected(data: &CollisionData, filter: &PairFilter, pair: &CollisionPair, p: 
 /// The smallest signed distance over the active pairs selected by `filter`, e.g. the robot–human
 /// minimum distance with [`PairFilter::ROBOT_HUMAN`]. `None` when no pair is selected.
 ///
-/// Pruned by bounding spheres against the best distance so far, warm-started with the pair that won
-/// the previous call (stored in `data`); the result is that of the exhaustive search
+/// Pruned against the best distance so far, warm-started with the pair that won the previous call:
+/// a pair is skipped when its last exact distance minus how far its geoms have moved since (temporal
+/// coherence: the signed distance is 1-Lipschitz in the motion) or its bounding spheres cannot beat
+/// the bound. The result is that of the exhaustive search
 /// ([`min_distance_exhaustive`]) — up to which of exactly tied pairs is reported. Allocation-free.
 ///
 /// # Example
@@ -160,8 +243,10 @@ fn selected(data: &CollisionData, filter: &PairFilter, pair: &CollisionPair, p: 
 /// data.set_world_from_frame(&model, 1, &Isometry3::translation(0.5, 0.0, 1.0)).unwrap();
 /// let r = min_distance(&model, &mut data, &PairFilter::ROBOT_HUMAN).unwrap();
 /// assert!((r.distance - (0.5 - 0.05 - 0.09)).abs() < 1e-12);
-/// let all = min_distance(&model, &mut data, &PairFilter::ALL).unwrap();
-/// assert_eq!((all.geom_a, all.geom_b), (0, 2)); // the floor: 1.0 − 0.1 − 0.05
+/// let floor = PairFilter::between(Group::MainArm, Group::Floor);
+/// let r = min_distance(&model, &mut data, &floor).unwrap();
+/// assert_eq!((r.geom_a, r.geom_b), (0, 2));
+/// assert!((r.distance - (1.0 - 0.1 - 0.05)).abs() < 1e-12);
 /// ```
 pub fn min_distance(
     model: &CollisionModel,
@@ -187,17 +272,23 @@ pub fn min_distance(
             return None;
         }
     }
-    let mut best = exact(model, data, best_p, false).distance;
-    // 2. Every other pair whose bounding spheres could beat the bound.
-    for (p, pair) in pairs.iter().enumerate() {
-        if p != best_p && selected(data, filter, pair, p) && may_be_below(data, pair, best) {
-            let d = exact(model, data, p, false).distance;
+    let mut best = exact_cached(model, data, best_p);
+    // 2. Every other pair that could beat the bound — by its cached distance less its geoms' motion
+    //    since, then by bounding spheres — in a tight scan, then evaluated (re-checked against the
+    //    improving bound first).
+    let mut found = std::mem::take(&mut data.scratch);
+    candidates(model, data, filter, best, best_p, &mut found);
+    for &p in &found {
+        let p = p as usize;
+        if cache_may_be_below(data, &pairs[p], p, best) {
+            let d = exact_cached(model, data, p);
             if d < best {
                 best = d;
                 best_p = p;
             }
         }
     }
+    data.scratch = found;
     data.hint_min = best_p;
     // 3. Witness points of the winner only.
     let mut r = report(&pairs[best_p], exact(model, data, best_p, true));
@@ -252,7 +343,7 @@ pub fn any_within(
     for (p, pair) in pairs.iter().enumerate() {
         if selected(data, filter, pair, p)
             && may_be_below(data, pair, margin)
-            && exact(model, data, p, false).distance < margin
+            && exact_distance(model, data, p) < margin
         {
             data.hint_hit = p;
             return Some((pair.geom_a, pair.geom_b));
@@ -271,15 +362,18 @@ pub fn contacts<'d>(
     filter: &PairFilter,
 ) -> &'d [DistanceReport] {
     let mut found = std::mem::take(&mut data.contacts);
+    let mut maybe = std::mem::take(&mut data.scratch);
     found.clear();
-    for (p, pair) in model.pairs().iter().enumerate() {
-        if selected(data, filter, pair, p) && may_be_below(data, pair, 0.0) {
-            let d = exact(model, data, p, true);
-            if d.distance < 0.0 {
-                found.push(report(pair, d));
-            }
+    candidates(model, data, filter, 0.0, NO_HINT, &mut maybe);
+    for &p in &maybe {
+        let (p, pair) = (p as usize, &model.pairs()[p as usize]);
+        let d = exact(model, data, p, true);
+        remember(data, pair, p, d.distance);
+        if d.distance < 0.0 {
+            found.push(report(pair, d));
         }
     }
+    data.scratch = maybe;
     data.contacts = found;
     &data.contacts
 }
@@ -291,7 +385,7 @@ pub fn pair_distance(model: &CollisionModel, data: &CollisionData, pair: usize) 
 }
 
 /// Signed distance between two shapes at world poses, by the same narrow phase as the queries (closed
-/// form where there is one, parry otherwise). Returns `(distance, point_a, point_b)`, points in the
+/// form where there is one, parry's GJK for separated cuboid–cuboid). Returns `(distance, point_a, point_b)`, points in the
 /// world frame. Half-space vs half-space gives NaN.
 ///
 /// # Example
@@ -309,10 +403,19 @@ pub fn signed_distance(
     b: &Shape,
     world_from_b: &Isometry3<f64>,
 ) -> (f64, Point3<f64>, Point3<f64>) {
-    let (ga, gb) = (WorldGeom::new(a, world_from_a), WorldGeom::new(b, world_from_b));
+    let (ga, gb) = (
+        WorldGeom::new(a, world_from_a),
+        WorldGeom::new(b, world_from_b),
+    );
     let d = closed_form(&ga, &gb)
         .or_else(|| {
-            parry_separated(&ParryShape::new(a), world_from_a, &ParryShape::new(b), world_from_b, true)
+            parry_separated(
+                &ParryShape::new(a),
+                world_from_a,
+                &ParryShape::new(b),
+                world_from_b,
+                true,
+            )
         })
         .or_else(|| core_penetration(&ga, &gb))
         .unwrap_or(NAN_DISTANCE);

@@ -43,7 +43,10 @@ impl Shape {
     /// (`f64::INFINITY` for a half-space).
     pub fn bounding_radius(&self) -> f64 {
         match *self {
-            Shape::Capsule { half_length, radius } => half_length + radius,
+            Shape::Capsule {
+                half_length,
+                radius,
+            } => half_length + radius,
             Shape::Sphere { radius } => radius,
             Shape::Cuboid { half_extents } => half_extents.norm(),
             Shape::HalfSpace => f64::INFINITY,
@@ -64,7 +67,10 @@ impl Shape {
             }
         };
         match *self {
-            Shape::Capsule { half_length, radius } => {
+            Shape::Capsule {
+                half_length,
+                radius,
+            } => {
                 check("half_length", half_length)?;
                 check("radius", radius)
             }
@@ -173,7 +179,12 @@ pub struct GeomDesc {
 impl GeomDesc {
     /// A geom sitting on its frame (`frame_from_geom` = identity).
     pub fn new(name: impl Into<String>, group: Group, shape: Shape) -> Self {
-        Self { name: name.into(), group, shape, frame_from_geom: Isometry3::identity() }
+        Self {
+            name: name.into(),
+            group,
+            shape,
+            frame_from_geom: Isometry3::identity(),
+        }
     }
 
     /// The same geom, offset by `frame_from_geom` in its frame.

@@ -67,7 +67,9 @@ impl Default for CascadePidGains {
     /// joint's inertia plus armature: J1–J4 need `J_eff` > 0.08 kg·m², J5–J7 > 0.016 kg·m².
     fn default() -> Self {
         let per_joint = |big: f64, small: f64| -> Vec<f64> {
-            (0..GEN3_JOINTS).map(|j| if j < 4 { big } else { small }).collect()
+            (0..GEN3_JOINTS)
+                .map(|j| if j < 4 { big } else { small })
+                .collect()
         };
         let all = |v: f64| vec![v; GEN3_JOINTS];
         Self {
@@ -134,7 +136,10 @@ impl CascadePidGains {
                 allowed: "[0, 1)".into(),
             });
         }
-        let limits = self.integral_limit_pos.iter().chain(&self.integral_limit_vel);
+        let limits = self
+            .integral_limit_pos
+            .iter()
+            .chain(&self.integral_limit_vel);
         if let Some(l) = limits.copied().find(|l| *l < 0.0) {
             return Err(Error::InvalidOption {
                 name: "integral_limit".into(),
@@ -148,7 +153,11 @@ impl CascadePidGains {
     /// Checks only that every field has `n` entries (cheap, done on every [`cascade_pid`] call).
     fn check_lengths(&self, n: usize) -> Result<()> {
         match self.fields().into_iter().find(|(_, v)| v.len() != n) {
-            Some((name, v)) => Err(Error::WrongLength { name, got: v.len(), expected: n }),
+            Some((name, v)) => Err(Error::WrongLength {
+                name,
+                got: v.len(),
+                expected: n,
+            }),
             None => Ok(()),
         }
     }
@@ -312,7 +321,11 @@ pub fn cascade_pid(
         if got == n {
             Ok(())
         } else {
-            Err(Error::WrongLength { name, got, expected: n })
+            Err(Error::WrongLength {
+                name,
+                got,
+                expected: n,
+            })
         }
     };
     gains.check_lengths(n)?;
@@ -337,12 +350,20 @@ pub fn cascade_pid(
     for j in 0..n {
         // (1) Measured velocity from position differences.
         let q = q_measured[j];
-        let v = if first { 0.0 } else { (q - state.q_prev[j]) / dt };
+        let v = if first {
+            0.0
+        } else {
+            (q - state.q_prev[j]) / dt
+        };
 
         // (2) Position loop → velocity command.
         let e_p = q_target[j] - q;
         let i_p = pid_integral(state.integral_pos[j], e_p, dt, gains.integral_limit_pos[j]);
-        let de_p = if first { 0.0 } else { (e_p - state.err_pos_prev[j]) / dt };
+        let de_p = if first {
+            0.0
+        } else {
+            (e_p - state.err_pos_prev[j]) / dt
+        };
         let d_p = low_pass(state.deriv_pos[j], de_p, gains.k_f[j]);
         let v_ff = qd_ff.map_or(0.0, |ff| ff[j]);
         let v_cmd = gains.kp_pos[j] * e_p + gains.ki_pos[j] * i_p + gains.kd_pos[j] * d_p + v_ff;
@@ -350,7 +371,11 @@ pub fn cascade_pid(
         // (3) Velocity loop → torque.
         let e_v = v_cmd - v;
         let i_v = pid_integral(state.integral_vel[j], e_v, dt, gains.integral_limit_vel[j]);
-        let de_v = if first { 0.0 } else { (e_v - state.err_vel_prev[j]) / dt };
+        let de_v = if first {
+            0.0
+        } else {
+            (e_v - state.err_vel_prev[j]) / dt
+        };
         let d_v = low_pass(state.deriv_vel[j], de_v, gains.k_f[j]);
         let t_ff = tau_ff.map_or(0.0, |ff| ff[j]);
         let tau = gains.kp_vel[j] * e_v + gains.ki_vel[j] * i_v + gains.kd_vel[j] * d_v + t_ff;

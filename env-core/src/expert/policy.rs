@@ -72,7 +72,7 @@ impl Default for ExpertOptions {
             descend_time: 1.2,
             lookahead: 0.02,
             replan_threshold: 0.05,
-            null_space_step: 0.01,
+            null_space_step: 0.02,
             max_joint_jump: 0.1,
             seed: 0,
         }
@@ -461,16 +461,23 @@ impl Expert {
         // smoothly (no joint jumping more than `max_joint_jump` in one control step); where it cannot,
         // the orientation waits and catches up later.
         let s_prev = self.trace_s.unwrap_or(s_goal);
-        for s in [s_goal, 0.5 * (s_goal + s_prev), s_prev] {
+        let step = 0.5 * (s_goal - s_prev);
+        let mut best: Option<([f64; NQ], f64, f64)> = None;
+        for s in [s_goal, s_prev + step, s_prev + 0.5 * step, s_prev, s_prev - 0.03, s_prev + 0.03] {
             let rot = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI * s) * base_rot;
-            if let Some(q) = self.ik_world(0, &point, &rot, &seed, 0) {
-                let jump = (0..NQ).map(|j| (q[j] - seed[j]).abs()).fold(0.0, f64::max);
-                if jump <= self.options.max_joint_jump || s == s_prev {
-                    self.targets[0] = q;
-                    self.trace_s = Some(s);
-                    return;
-                }
+            let Some(q) = self.ik_world(0, &point, &rot, &seed, 0) else { continue };
+            let jump = (0..NQ).map(|j| (q[j] - seed[j]).abs()).fold(0.0, f64::max);
+            let cost = (jump - self.options.max_joint_jump).max(0.0) * 100.0 + (s - s_goal).abs();
+            if best.is_none_or(|b| cost < b.2) {
+                best = Some((q, s, cost));
             }
+            if jump <= self.options.max_joint_jump {
+                break;
+            }
+        }
+        if let Some((q, s, _)) = best {
+            self.targets[0] = q;
+            self.trace_s = Some(s);
         }
     }
 

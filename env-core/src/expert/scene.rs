@@ -127,6 +127,17 @@ impl PlanningScene {
         any_within(&self.collision, &mut self.data, self.margin, &filter).is_none()
     }
 
+    /// The names of the first pair of geoms closer than the margin at `q`, if any (why `q` is invalid).
+    pub fn first_collision(&mut self, q: &[f64]) -> Option<(String, String)> {
+        if self.is_valid(q) {
+            return None;
+        }
+        let filter = PairFilter { a: GroupMask::ARMS, b: GroupMask::ALL };
+        let (a, b) = any_within(&self.collision, &mut self.data, self.margin, &filter)?;
+        let g = self.collision.geoms();
+        Some((g[a].name.clone(), g[b].name.clone()))
+    }
+
     /// Whether `q` is valid and within the joint limits.
     pub fn is_valid_within_limits(&mut self, q: &[f64]) -> bool {
         let inside = (0..2 * NQ).all(|k| q[k] >= self.arm.lower[k % NQ] && q[k] <= self.arm.upper[k % NQ]);

@@ -79,6 +79,10 @@ pub struct PlannerOptions {
     /// bounds). Default 0.6 rad: wide enough to reach around a joint-space obstacle of about an arm link's
     /// swept angle, narrow enough to keep the start tree heading for the goal. Unused by the other methods.
     pub sample_area_half_width: f64,
+    /// Factor by which the goal-directional sample area grows each time the start tree is trapped
+    /// (an addition to the study's fixed area, which stalls when obstacles block the straight line near
+    /// the start). 1 keeps the study's fixed area. Default 1.2.
+    pub sample_area_growth: f64,
     /// Probability, in `[0, 1]`, that a sampling tree draws the other tree's root instead of its sampler.
     /// Applies to every method; default 0 reproduces the published algorithms (RRT-Connect's CONNECT is
     /// already greedy).
@@ -96,6 +100,7 @@ impl Default for PlannerOptions {
             step_size: 0.04,
             edge_resolution: 0.01,
             sample_area_half_width: 0.6,
+            sample_area_growth: 1.2,
             goal_bias: 0.0,
             connect_tolerance: 1e-9,
         }

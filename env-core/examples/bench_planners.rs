@@ -2,7 +2,7 @@ use env_core::expert::benchmark::{benchmark_query, plan_dual_arm};
 use env_core::planning::{Method, PlannerOptions};
 fn main() {
     let runs: u64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(20);
-    let (mut scene, start, goal) = benchmark_query().unwrap();
+    let (mut scene, start, goal, _) = benchmark_query().unwrap();
     for method in [Method::HybridRrt, Method::RrtConnect, Method::GoalDirectionalRrtConnect] {
         let mut times = vec![]; let mut ok = 0; let mut nm = 0; let mut ns = 0;
         for seed in 0..runs {

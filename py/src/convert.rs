@@ -35,6 +35,32 @@ pub fn vector<const N: usize>(
     Ok(out)
 }
 
+/// A 2-D input of exactly `R × C` finite values (e.g. a 4×4 pose), from any float array-like.
+///
+/// # Errors
+/// `InvalidInputError` naming `name` for a wrong shape, a non-float value or a NaN/inf.
+pub fn matrix<const R: usize, const C: usize>(
+    py: Python<'_>,
+    name: &'static str,
+    value: &Bound<'_, PyAny>,
+) -> PyResult<[[f64; C]; R]> {
+    let array: ArrayIn<'_> = value
+        .extract()
+        .map_err(|e| errors::conversion_error(py, name, &[R, C], e))?;
+    let view = array.as_array();
+    if view.shape() != [R, C] {
+        return Err(errors::shape_error(py, name, &[R, C], view.shape()));
+    }
+    let mut out = [[0.0; C]; R];
+    let mut flat = Vec::with_capacity(R * C);
+    for (k, v) in view.iter().enumerate() {
+        out[k / C][k % C] = *v;
+        flat.push(*v);
+    }
+    env_core::error::check_finite(name, &flat, R * C).map_err(|e| errors::to_py(py, e))?;
+    Ok(out)
+}
+
 /// Like [`vector`], with `default` when the argument is omitted (`None`).
 pub fn vector_or<const N: usize>(
     py: Python<'_>,

@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 
 pub mod convert;
 pub mod errors;
+pub mod expert;
 pub mod gen3;
 
 /// The native module.
@@ -17,5 +18,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     m.add_class::<gen3::Gen3>()?;
+    m.add_class::<expert::Expert>()?;
+    m.add_function(wrap_pyfunction!(expert::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(expert::is_valid, m)?)?;
+    m.add_function(wrap_pyfunction!(expert::planner_benchmark, m)?)?;
     Ok(())
 }

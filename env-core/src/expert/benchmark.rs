@@ -29,8 +29,10 @@ use crate::scene::tube::TubeModel;
 
 use super::scene::PlanningScene;
 
-/// A world-fixed obstacle for planning queries.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A world-fixed obstacle for planning queries (JSON: `{"type": "box", "center": [..], "half_extents": [..]}`,
+/// `{"type": "sphere", "center": [..], "radius": r}`, `{"type": "capsule", "a": [..], "b": [..], "radius": r}`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Obstacle {
     /// An axis-aligned box: centre and half extents (m).
     Box {
@@ -85,6 +87,18 @@ impl Obstacle {
             }
         })
     }
+}
+
+/// Parses a JSON list of obstacles.
+///
+/// # Errors
+/// [`Error::InvalidOption`] naming what is wrong and the allowed forms.
+pub fn obstacles_from_json(text: &str) -> Result<Vec<Obstacle>> {
+    serde_json::from_str(text).map_err(|e| Error::InvalidOption {
+        name: "obstacles".into(),
+        value: e.to_string(),
+        allowed: "a list of {type: box, center, half_extents} | {type: sphere, center, radius} | {type: capsule, a, b, radius}".into(),
+    })
 }
 
 /// The worker's posture for a planning query.
@@ -203,7 +217,7 @@ pub fn benchmark_obstacles() -> Vec<Obstacle> {
 
 /// The benchmark query: (scene, start, goal). The goal is solved by IK (deterministically) for tool
 /// points in front of each shoulder, tool pointing forward.
-pub fn benchmark_query() -> Result<(PlanningScene, [f64; 14], [f64; 14])> {
+pub fn benchmark_query() -> Result<(PlanningScene, [f64; 14], [f64; 14], Vec<Obstacle>)> {
     let mut scene = query_scene(&benchmark_obstacles(), AvatarPose::Squatting)?;
     let mut start = [0.0; 14];
     start[..NQ].copy_from_slice(&folded_pose(&scene.arm, 0));
@@ -268,5 +282,5 @@ pub fn benchmark_query() -> Result<(PlanningScene, [f64; 14], [f64; 14])> {
     if !scene.is_valid(&start) || !scene.is_valid(&goal) {
         return Err(Error::InvalidState("benchmark start or goal in collision".into()));
     }
-    Ok((scene, start, goal))
+    Ok((scene, start, goal, obstacles))
 }

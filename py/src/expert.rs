@@ -1,0 +1,199 @@
+//! `srl_gym._core.Expert` and the planning functions: binds `env_core::expert` (the closed-loop
+//! trajectory-based expert, dual-arm planning queries and the planner benchmark).
+
+use std::sync::{Mutex, PoisonError};
+
+use env_core::env::EnvConfig;
+use env_core::expert::benchmark::{benchmark_query, obstacles_from_json, plan_dual_arm, query_scene, AvatarPose, DualArmPlan};
+use env_core::expert::{Expert as CoreExpert, ExpertOptions};
+use env_core::planning::{Method, PlannerOptions};
+use env_core::task::TaskVariant;
+use env_core::Error;
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::errors;
+
+fn task(py: Python<'_>, name: &str) -> PyResult<TaskVariant> {
+    TaskVariant::parse(name).ok_or_else(|| {
+        errors::to_py(py, Error::InvalidOption { name: "task".into(), value: format!("{name:?}"), allowed: "\"assembly\", \"reach\", \"trace\", \"secure\"".into() })
+    })
+}
+
+fn method(py: Python<'_>, name: &str) -> PyResult<Method> {
+    name.parse::<Method>().map_err(|_| {
+        errors::to_py(py, Error::InvalidOption { name: "method".into(), value: format!("{name:?}"), allowed: "\"gd_rrt_connect\", \"rrt_connect\", \"hybrid_rrt\"".into() })
+    })
+}
+
+/// The trajectory-based expert for one environment (acts on observations only).
+#[pyclass(module = "srl_gym._core", name = "Expert", frozen)]
+pub struct Expert {
+    inner: Mutex<CoreExpert>,
+}
+
+#[pymethods]
+impl Expert {
+    /// An expert for the environment `task` built with the config overrides `overrides_json`.
+    #[new]
+    #[pyo3(signature = (task_name, overrides_json="{}", seed=0, method_name="gd_rrt_connect"))]
+    fn new(py: Python<'_>, task_name: &str, overrides_json: &str, seed: u64, method_name: &str) -> PyResult<Self> {
+        let variant = task(py, task_name)?;
+        let method = method(py, method_name)?;
+        let config = EnvConfig::from_overrides(variant, overrides_json).map_err(|e| errors::to_py(py, e))?;
+        let options = ExpertOptions { seed, method, ..ExpertOptions::default() };
+        let inner = errors::detach_guarded(py, || CoreExpert::new(&config, options))?.map_err(|e| errors::to_py(py, e))?;
+        Ok(Self { inner: Mutex::new(inner) })
+    }
+
+    /// Forgets the episode (call when a new episode starts).
+    fn reset(&self) {
+        self.inner.lock().unwrap_or_else(PoisonError::into_inner).reset();
+    }
+
+    /// The 16 action channels (float32) for one observation.
+    fn act<'py>(&self, py: Python<'py>, obs: PyReadonlyArray1<'py, f32>) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let obs = obs.as_slice().map_err(|e| errors::to_py(py, Error::InvalidOption { name: "obs".into(), value: e.to_string(), allowed: "a contiguous float32 vector".into() }))?.to_vec();
+        let inner = &self.inner;
+        let action = errors::detach_guarded(py, move || {
+            let mut e = inner.lock().unwrap_or_else(PoisonError::into_inner);
+            if obs.len() != e.observation_size() {
+                return Err(Error::WrongLength { name: "obs", got: obs.len(), expected: e.observation_size() });
+            }
+            if let Some(index) = obs.iter().position(|v| !v.is_finite()) {
+                return Err(Error::NonFinite { name: "obs", index });
+            }
+            let mut a = [0.0f32; 16];
+            e.act(&obs, &mut a);
+            Ok(a)
+        })?
+        .map_err(|e| errors::to_py(py, e))?;
+        Ok(PyArray1::from_slice(py, &action))
+    }
+
+    /// The joint targets the expert commands, (2, 7): main arm, secondary arm (rad, unwrapped).
+    #[getter]
+    fn targets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let t = *self.inner.lock().unwrap_or_else(PoisonError::into_inner).targets();
+        let rows: Vec<Vec<f64>> = t.iter().map(|r| r.to_vec()).collect();
+        PyArray2::from_vec2(py, &rows).expect("2 x 7")
+    }
+
+    /// Every planning query of the episode: list of dicts (stage, arm, success, time_s, iterations,
+    /// nodes, waypoints, duration_s).
+    #[getter]
+    fn plans<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let plans = self.inner.lock().unwrap_or_else(PoisonError::into_inner).plans.clone();
+        let list = PyList::empty(py);
+        for p in plans {
+            let d = PyDict::new(py);
+            d.set_item("stage", p.stage)?;
+            d.set_item("arm", p.arm)?;
+            d.set_item("success", p.success)?;
+            d.set_item("time_s", p.time_s)?;
+            d.set_item("iterations", p.iterations)?;
+            d.set_item("nodes", p.nodes)?;
+            d.set_item("waypoints", p.waypoints)?;
+            d.set_item("duration_s", p.duration_s)?;
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+}
+
+fn avatar(py: Python<'_>, name: &str) -> PyResult<AvatarPose> {
+    match name {
+        "standing" => Ok(AvatarPose::Standing),
+        "squatting" => Ok(AvatarPose::Squatting),
+        _ => Err(errors::to_py(py, Error::InvalidOption { name: "avatar".into(), value: format!("{name:?}"), allowed: "\"standing\", \"squatting\"".into() })),
+    }
+}
+
+fn plan_dict<'py>(py: Python<'py>, p: &DualArmPlan) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("success", p.success)?;
+    d.set_item("iterations", p.iterations)?;
+    d.set_item("nodes_main", p.nodes_main)?;
+    d.set_item("nodes_secondary", p.nodes_secondary)?;
+    d.set_item("tree_nodes", p.tree_nodes)?;
+    d.set_item("time_s", p.time_s)?;
+    d.set_item("search_time_s", p.search_time_s)?;
+    let rows: Vec<Vec<f64>> = p.path.iter().map(|r| r.to_vec()).collect();
+    let path = if rows.is_empty() { numpy::PyArray2::<f64>::zeros(py, [0, 14], false) } else { PyArray2::from_vec2(py, &rows).expect("k x 14") };
+    d.set_item("path", path)?;
+    d.set_item("failure", p.failure.clone())?;
+    Ok(d)
+}
+
+/// Plans both arms (14-D) from `start` to `goal` around the worker and `obstacles_json`; returns a dict.
+#[pyfunction]
+#[pyo3(signature = (start, goal, obstacles_json="[]", method_name="gd_rrt_connect", seed=0, max_iterations=2000, step_size=0.04, avatar_pose="standing"))]
+#[allow(clippy::too_many_arguments)]
+pub fn plan<'py>(
+    py: Python<'py>,
+    start: Bound<'py, PyAny>,
+    goal: Bound<'py, PyAny>,
+    obstacles_json: &str,
+    method_name: &str,
+    seed: u64,
+    max_iterations: usize,
+    step_size: f64,
+    avatar_pose: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let start = crate::convert::vector::<14>(py, "start", &start)?;
+    let goal = crate::convert::vector::<14>(py, "goal", &goal)?;
+    let method = method(py, method_name)?;
+    let pose = avatar(py, avatar_pose)?;
+    let obstacles = obstacles_from_json(obstacles_json).map_err(|e| errors::to_py(py, e))?;
+    let options = PlannerOptions { max_iterations, step_size, ..PlannerOptions::default() };
+    options.validate().map_err(|e| errors::to_py(py, e))?;
+    let result = errors::detach_guarded(py, move || -> env_core::Result<DualArmPlan> {
+        let mut scene = query_scene(&obstacles, pose)?;
+        plan_dual_arm(&mut scene, method, &start, &goal, &options, seed)
+    })?
+    .map_err(|e| errors::to_py(py, e))?;
+    plan_dict(py, &result)
+}
+
+/// Whether the dual-arm configuration `q` (14,) keeps the planner's safety margin from the worker,
+/// the backpack, the other arm, the floor and `obstacles_json` (the planner's own check).
+#[pyfunction]
+#[pyo3(signature = (q, obstacles_json="[]", avatar_pose="standing"))]
+pub fn is_valid(py: Python<'_>, q: Bound<'_, PyAny>, obstacles_json: &str, avatar_pose: &str) -> PyResult<bool> {
+    let q = crate::convert::vector::<14>(py, "q", &q)?;
+    let pose = avatar(py, avatar_pose)?;
+    let obstacles = obstacles_from_json(obstacles_json).map_err(|e| errors::to_py(py, e))?;
+    errors::detach_guarded(py, move || -> env_core::Result<bool> {
+        let mut scene = query_scene(&obstacles, pose)?;
+        Ok(scene.is_valid_within_limits(&q))
+    })?
+    .map_err(|e| errors::to_py(py, e))
+}
+
+/// The planner benchmark (the study's Table 2 layout): `runs` seeded queries of `method` on the
+/// fixed benchmark scene; returns (list of per-run dicts without paths, start (14,), goal (14,), obstacles_json).
+#[pyfunction]
+#[pyo3(signature = (runs, method_name, max_iterations=2000, step_size=0.04))]
+pub fn planner_benchmark<'py>(py: Python<'py>, runs: usize, method_name: &str, max_iterations: usize, step_size: f64) -> PyResult<(Bound<'py, PyList>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, String)> {
+    let method = method(py, method_name)?;
+    let options = PlannerOptions { max_iterations, step_size, ..PlannerOptions::default() };
+    options.validate().map_err(|e| errors::to_py(py, e))?;
+    let (results, start, goal, obstacles) = errors::detach_guarded(py, move || -> env_core::Result<_> {
+        let (mut scene, start, goal, obstacles) = benchmark_query()?;
+        let mut out = Vec::with_capacity(runs);
+        for seed in 0..runs as u64 {
+            let mut r = plan_dual_arm(&mut scene, method, &start, &goal, &options, seed)?;
+            r.path.clear();
+            out.push(r);
+        }
+        Ok((out, start, goal, obstacles))
+    })?
+    .map_err(|e| errors::to_py(py, e))?;
+    let list = PyList::empty(py);
+    for r in &results {
+        list.append(plan_dict(py, r)?)?;
+    }
+    let obstacles = serde_json::to_string(&obstacles).expect("obstacles serialise");
+    Ok((list, PyArray1::from_slice(py, &start), PyArray1::from_slice(py, &goal), obstacles))
+}

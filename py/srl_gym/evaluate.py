@@ -1,0 +1,109 @@
+"""``srl-gym evaluate``: N seeded episodes of a policy (``expert``, ``random``, ``zero`` or a saved
+SB3 model) on an env id; success rate, return, largest y–z tracing error, robot–human contacts,
+episode length and wall time per episode."""
+
+from __future__ import annotations
+
+import json
+import time
+from typing import Any, Callable
+
+import gymnasium as gym
+import numpy as np
+
+from .expert import ExpertPolicy
+
+
+def _policy(name: str, env: gym.Env, seed: int) -> tuple[Callable[[np.ndarray], np.ndarray], Callable[[], None]]:
+    if name == "expert":
+        p = ExpertPolicy(env, seed=seed)
+        return (lambda o: p.predict(o)[0]), p.reset
+    if name == "random":
+        rng = np.random.default_rng(seed)
+        return (lambda o: rng.uniform(-1, 1, 16).astype(np.float32)), (lambda: None)
+    if name == "zero":
+        return (lambda o: np.zeros(16, np.float32)), (lambda: None)
+    from stable_baselines3 import PPO, SAC
+
+    for cls in (PPO, SAC):
+        try:
+            model = cls.load(name, device="cpu")
+            break
+        except Exception:  # noqa: BLE001 - try the next algorithm
+            model = None
+    if model is None:
+        raise ValueError(f"policy must be 'expert', 'random', 'zero' or a saved PPO/SAC model file; could not load {name!r}")
+    return (lambda o: model.predict(o, deterministic=True)[0]), (lambda: None)
+
+
+def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwargs: Any) -> dict[str, Any]:
+    """Runs ``episodes`` episodes with seeds ``seed .. seed + episodes − 1``; returns per-episode rows and a summary."""
+    env = gym.make(env_id, **env_kwargs)
+    act, reset = _policy(policy, env, seed)
+    rows = []
+    for k in range(episodes):
+        obs, _ = env.reset(seed=seed + k)
+        reset()
+        ret, steps, cost, done = 0.0, 0, 0.0, False
+        t0 = time.perf_counter()
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(act(obs))
+            ret += float(reward)
+            cost += float(info["cost"])
+            steps += 1
+            done = terminated or truncated
+        m = env.unwrapped.metrics or {}
+        rows.append(
+            {
+                "seed": seed + k,
+                "success": bool(info["is_success"]),
+                "failure": info.get("failure"),
+                "return": ret,
+                "length": steps,
+                "max_tracking_error_yz_m": float(m.get("max_tracking_error_yz", float("nan"))),
+                "robot_human_contacts": int(cost),
+                "min_human_distance_m": float(m.get("min_human_distance", float("nan"))),
+                "wall_s": time.perf_counter() - t0,
+            }
+        )
+    env.close()
+    arr = lambda k: np.array([r[k] for r in rows], dtype=float)  # noqa: E731
+    track = arr("max_tracking_error_yz_m")
+    summary = {
+        "policy": policy,
+        "env": env_id,
+        "episodes": episodes,
+        "success_rate": float(arr("success").mean()),
+        "return_mean": float(arr("return").mean()),
+        "return_std": float(arr("return").std()),
+        "length_mean": float(arr("length").mean()),
+        "max_tracking_error_yz_m": float(np.nanmax(track)) if np.isfinite(track).any() else None,
+        "median_max_tracking_error_yz_m": float(np.nanmedian(track)) if np.isfinite(track).any() else None,
+        "robot_human_contacts": int(arr("robot_human_contacts").sum()),
+        "wall_s_per_episode_median": float(np.median(arr("wall_s"))),
+        "failures": {f: sum(1 for r in rows if r["failure"] == f) for f in {r["failure"] for r in rows if r["failure"]}},
+    }
+    return {"summary": summary, "episodes": rows}
+
+
+def print_table(result: dict[str, Any]) -> None:
+    """Prints the summary."""
+    s = result["summary"]
+    track = s["max_tracking_error_yz_m"]
+    print(f"{s['policy']} on {s['env']}, {s['episodes']} episodes")
+    print(f"  success rate            {100 * s['success_rate']:.1f} %")
+    print(f"  return                  {s['return_mean']:.1f} ± {s['return_std']:.1f}")
+    print(f"  episode length          {s['length_mean']:.0f} steps")
+    if track is not None:
+        print(f"  largest y–z error       {1000 * track:.1f} mm (median over episodes {1000 * s['median_max_tracking_error_yz_m']:.1f} mm; study 92 mm)")
+    print(f"  robot–human contacts    {s['robot_human_contacts']}")
+    print(f"  wall time per episode   {s['wall_s_per_episode_median']:.3f} s (median)")
+    if s["failures"]:
+        print(f"  failures                {s['failures']}")
+
+
+def main_json(result: dict[str, Any], path: str | None) -> None:
+    """Writes the result as JSON if a path is given."""
+    if path:
+        with open(path, "w") as f:
+            json.dump(result, f, indent=2)

@@ -13,6 +13,8 @@
 //! - [`render`]: headless software rasteriser.
 //! - [`scene`], [`task`], [`env`], [`expert`]: the SRL world, its stages, the environment and the expert.
 #![warn(missing_docs)]
+// Numeric code indexes several same-length arrays per joint, as the equations do.
+#![allow(clippy::needless_range_loop)]
 
 pub mod collision;
 pub mod control;

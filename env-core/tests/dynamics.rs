@@ -1,4 +1,5 @@
 //! Cross-checks of the rigid-body algorithms against each other and against physics.
+#![allow(clippy::needless_range_loop)]
 
 use env_core::dynamics::{
     aba, bias_forces, crba, forward_kinematics, rnea, step_arm, tool_jacobian, ArmData, ArmState,
@@ -407,7 +408,8 @@ fn torque_saturation_and_hard_joint_limits() {
 #[test]
 fn invalid_model_files_name_the_field() {
     let good: serde_json::Value = serde_json::from_str(env_core::model::arm::GEN3_JSON).unwrap();
-    let cases: Vec<(Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let cases: Vec<(Edit, &str)> = vec![
         (
             Box::new(|v| v["joints"][2]["inertial"]["mass"] = (-1.0).into()),
             "joints[2].inertial.mass",

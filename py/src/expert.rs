@@ -171,11 +171,14 @@ pub fn is_valid(py: Python<'_>, q: Bound<'_, PyAny>, obstacles_json: &str, avata
     .map_err(|e| errors::to_py(py, e))
 }
 
+/// Per-run rows, start, goal and obstacles (JSON) of [`planner_benchmark`].
+type BenchmarkOut<'py> = (Bound<'py, PyList>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, String);
+
 /// The planner benchmark (the study's Table 2 layout): `runs` seeded queries of `method` on the
 /// fixed benchmark scene; returns (list of per-run dicts without paths, start (14,), goal (14,), obstacles_json).
 #[pyfunction]
 #[pyo3(signature = (runs, method_name, max_iterations=2000, step_size=0.04))]
-pub fn planner_benchmark<'py>(py: Python<'py>, runs: usize, method_name: &str, max_iterations: usize, step_size: f64) -> PyResult<(Bound<'py, PyList>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, String)> {
+pub fn planner_benchmark<'py>(py: Python<'py>, runs: usize, method_name: &str, max_iterations: usize, step_size: f64) -> PyResult<BenchmarkOut<'py>> {
     let method = method(py, method_name)?;
     let options = PlannerOptions { max_iterations, step_size, ..PlannerOptions::default() };
     options.validate().map_err(|e| errors::to_py(py, e))?;

@@ -70,6 +70,7 @@ pub fn build_world(config: &EnvConfig) -> Result<World> {
     })
 }
 
+#[allow(clippy::too_many_arguments)]
 /// Solves arm `which` onto the tool pose `(point, orientation)` (world) without touching the human, the
 /// other arm or the floor; tries the warm start first, then seeded restarts.
 fn solve_arm_onto(

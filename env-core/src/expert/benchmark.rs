@@ -63,6 +63,7 @@ impl Obstacle {
     fn geom(&self, k: usize) -> Result<GeomDesc> {
         let bad = |what: &str| Error::InvalidOption { name: format!("obstacles[{k}]"), value: what.into(), allowed: "finite centres and positive sizes".into() };
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let positive = |r: f64| r.is_finite() && r > 0.0;
         Ok(match *self {
             Obstacle::Box { center, half_extents } => {
                 if !finite(&center) || !half_extents.iter().all(|h| h.is_finite() && *h > 0.0) {
@@ -72,14 +73,14 @@ impl Obstacle {
                     .with_offset(Isometry3::translation(center[0], center[1], center[2]))
             }
             Obstacle::Sphere { center, radius } => {
-                if !finite(&center) || !(radius.is_finite() && radius > 0.0) {
+                if !finite(&center) || !positive(radius) {
                     return Err(bad("bad sphere"));
                 }
                 GeomDesc::new(format!("obstacle_{k}"), Group::Obstacle, Shape::Sphere { radius })
                     .with_offset(Isometry3::translation(center[0], center[1], center[2]))
             }
             Obstacle::Capsule { a, b, radius } => {
-                if !finite(&a) || !finite(&b) || !(radius.is_finite() && radius > 0.0) {
+                if !finite(&a) || !finite(&b) || !positive(radius) {
                     return Err(bad("bad capsule"));
                 }
                 let (pose, half_length) = crate::scene::collision_world::capsule_between(&Vector3::from(a), &Vector3::from(b));
@@ -215,9 +216,12 @@ pub fn benchmark_obstacles() -> Vec<Obstacle> {
     ]
 }
 
-/// The benchmark query: (scene, start, goal). The goal is solved by IK (deterministically) for tool
-/// points in front of each shoulder, tool pointing forward.
-pub fn benchmark_query() -> Result<(PlanningScene, [f64; 14], [f64; 14], Vec<Obstacle>)> {
+/// A benchmark query: the scene, the start and goal configurations (14-D) and the obstacles.
+pub type BenchmarkQuery = (PlanningScene, [f64; 14], [f64; 14], Vec<Obstacle>);
+
+/// The benchmark query (see the module docs). The goals are solved by IK, deterministically, for the
+/// pre-grasp tool poses.
+pub fn benchmark_query() -> Result<BenchmarkQuery> {
     let mut scene = query_scene(&benchmark_obstacles(), AvatarPose::Squatting)?;
     let mut start = [0.0; 14];
     start[..NQ].copy_from_slice(&folded_pose(&scene.arm, 0));

@@ -275,7 +275,8 @@ impl Expert {
     fn pregrasp_ik(&mut self, arm: usize, goal: &Point3<f64>) -> Option<([f64; NQ], Point3<f64>, UnitQuaternion<f64>)> {
         let current = self.targets[arm];
         let other = self.targets[1 - arm];
-        let mut best: Option<([f64; NQ], Point3<f64>, UnitQuaternion<f64>, f64)> = None;
+        type Candidate = ([f64; NQ], Point3<f64>, UnitQuaternion<f64>, f64);
+        let mut best: Option<Candidate> = None;
         for (k, rot) in grasp_candidates(arm).into_iter().enumerate() {
             // Later candidates only if the preferred ones found nothing.
             if k >= 2 && best.is_some() {

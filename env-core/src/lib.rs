@@ -11,7 +11,7 @@
 //! - [`collision`]: parry3d-based distance queries between arms, avatar, tube and floor.
 //! - [`planning`]: hybrid RRT, RRT-Connect and goal-directional RRT-Connect, post-processing.
 //! - [`render`]: headless software rasteriser.
-//! - [`scene`], [`task`], [`env`], [`expert`]: the SRL world, its stages, the environment and the expert.
+//! - [`scene`], [`task`], [`env`](mod@env), [`expert`]: the SRL world, its stages, the environment and the expert.
 #![warn(missing_docs)]
 // Numeric code indexes several same-length arrays per joint, as the equations do.
 #![allow(clippy::needless_range_loop)]

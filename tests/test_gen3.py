@@ -169,7 +169,8 @@ def test_stub_lists_the_runtime_api():
     from srl_gym import _core
 
     runtime = {name for name in dir(_core) if not name.startswith("_")}
-    assert set(classes) == runtime
+    functions = {node.name for node in stub.body if isinstance(node, ast.FunctionDef)}
+    assert set(classes) | functions == runtime
     assert (Path(srl_gym.__file__).parent / "py.typed").exists()
 
 

@@ -237,3 +237,12 @@ where
         }
     }
 }
+
+/// A preallocated output buffer that cannot be written (borrowed elsewhere, or made non-contiguous).
+pub fn busy(py: Python<'_>, name: &str, cause: impl std::fmt::Display) -> PyErr {
+    raise(
+        py,
+        |c| &c.invalid_call,
+        format!("cannot write the {name}: {cause} (is a view of it still being written?)"),
+    )
+}

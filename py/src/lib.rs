@@ -1,16 +1,20 @@
 //! `srl_gym._core`: the thin PyO3 binding of `srl-env-core` (private; use the `srl_gym` package).
 //!
-//! One file per bound concept: [`gen3`] (the arm model and its rigid-body algorithms); [`errors`] maps
+//! One file per bound concept: [`gen3`] (the arm model and its rigid-body algorithms); [`env`] (one
+//! environment), [`batch`] (N environments stepped in parallel), [`render`] (frames and cameras); [`expert`] (the expert, planning queries, the planner benchmark); [`errors`] maps
 //! every env-core error and any panic to the package's exception classes; [`convert`] checks shapes
 //! and turns NumPy arrays into fixed-size Rust arrays and back. No physics lives here.
 #![warn(missing_docs)]
 
 use pyo3::prelude::*;
 
+pub mod batch;
 pub mod convert;
+pub mod env;
 pub mod errors;
 pub mod expert;
 pub mod gen3;
+pub mod render;
 
 /// The native module.
 #[pymodule]
@@ -18,6 +22,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     m.add_class::<gen3::Gen3>()?;
+    m.add_class::<env::Env>()?;
+    m.add_class::<batch::BatchEnv>()?;
     m.add_class::<expert::Expert>()?;
     m.add_function(wrap_pyfunction!(expert::plan, m)?)?;
     m.add_function(wrap_pyfunction!(expert::is_valid, m)?)?;

@@ -3,6 +3,10 @@
 The physics lives in the Rust crate ``srl-env-core``; ``srl_gym._core`` is its thin native binding
 (private). Use the names re-exported here or from :mod:`srl_gym.core`.
 
+Importing it registers the Gymnasium ids ``srl_gym/Assembly-v0``, ``srl_gym/Reach-v0``,
+``srl_gym/Trace-v0`` and ``srl_gym/Secure-v0`` (see :mod:`srl_gym.envs`), each with a
+``vector_entry_point`` (:mod:`srl_gym.vector`); :mod:`srl_gym.sb3` adapts the batch to Stable-Baselines3.
+
 Example::
 
     >>> import numpy as np
@@ -25,8 +29,14 @@ from srl_gym._core import (
     __version__,
 )
 from srl_gym.core import Gen3
+from srl_gym.envs import register_envs
+
+register_envs()
+
+from srl_gym.expert import ExpertPolicy  # noqa: E402 (after registration)
 
 __all__ = [
+    "ExpertPolicy",
     "Gen3",
     "InternalError",
     "InvalidCallError",
@@ -38,4 +48,5 @@ __all__ = [
     "SimulationDivergedError",
     "SrlGymError",
     "__version__",
+    "register_envs",
 ]

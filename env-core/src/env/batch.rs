@@ -194,6 +194,93 @@ impl BatchEnv {
         Ok(())
     }
 
+    /// Like [`BatchEnv::step`], but only the envs with `active[i]` are validated and stepped; the rows
+    /// of the others are left untouched in every output buffer (the vector env's `NEXT_STEP` autoreset
+    /// resets those envs instead of stepping them). The whole batch is validated first: on error
+    /// nothing has been stepped.
+    ///
+    /// # Errors
+    /// As [`BatchEnv::step`], plus [`Error::WrongLength`] for `active`; only active envs are checked
+    /// for non-finite actions and for having ended.
+    pub fn step_masked(
+        &mut self,
+        actions: &[f32],
+        active: &[bool],
+        obs_out: &mut [f32],
+        reward_out: &mut [f64],
+        terminated_out: &mut [bool],
+        truncated_out: &mut [bool],
+    ) -> Result<()> {
+        let n = self.envs.len();
+        let lengths: [(&'static str, usize, usize); 6] = [
+            ("actions", actions.len(), n * ACTION_SIZE),
+            ("active", active.len(), n),
+            ("obs_out", obs_out.len(), n * self.obs_size),
+            ("reward_out", reward_out.len(), n),
+            ("terminated_out", terminated_out.len(), n),
+            ("truncated_out", truncated_out.len(), n),
+        ];
+        for (name, got, expected) in lengths {
+            if got != expected {
+                return Err(Error::WrongLength {
+                    name,
+                    got,
+                    expected,
+                });
+            }
+        }
+        let bad_row = actions
+            .chunks_exact(ACTION_SIZE)
+            .zip(active)
+            .position(|(row, &on)| on && row.iter().any(|a| !a.is_finite()));
+        if let Some(index) = bad_row {
+            return Err(Error::NonFinite {
+                name: "actions row",
+                index,
+            });
+        }
+        if let Some(i) = (0..n).find(|&i| active[i] && self.envs[i].is_done()) {
+            let why = if self.envs[i].state().is_none() {
+                "was never reset"
+            } else {
+                "has ended its episode"
+            };
+            return Err(Error::InvalidCall(format!(
+                "env {i} {why}; call reset_one({i}, seed) before step()"
+            )));
+        }
+        let obs_size = self.obs_size;
+        let envs = &mut self.envs;
+        let infos = &mut self.infos;
+        self.pool.install(|| {
+            (
+                envs.par_iter_mut(),
+                infos.par_iter_mut(),
+                actions.par_chunks_exact(ACTION_SIZE),
+                active.par_iter(),
+                obs_out.par_chunks_exact_mut(obs_size),
+                reward_out.par_iter_mut(),
+                terminated_out.par_iter_mut(),
+                truncated_out.par_iter_mut(),
+            )
+                .into_par_iter()
+                .try_for_each(
+                    |(env, info, action, &on, obs, reward, terminated, truncated)| {
+                        if !on {
+                            return Ok(());
+                        }
+                        let r = env.step(action)?;
+                        obs.copy_from_slice(env.observation());
+                        *reward = r.reward;
+                        *terminated = r.terminated;
+                        *truncated = r.truncated;
+                        *info = Some(r.info);
+                        Ok(())
+                    },
+                )
+        })
+    }
+
     /// Steps every env with its row of `actions` (N × 16, row-major) in parallel, writing observations
     /// (N × obs_size), rewards, terminated and truncated flags. The whole batch is validated first:
     /// on error nothing has been stepped.

@@ -1,0 +1,133 @@
+# ruff: noqa: E501  (the observation table is generated from the core layout and is wider than 110)
+"""Specification sections shared by every SRL Gym env id (composed into each env's docstring).
+
+The observation table below is the Rust core's layout (``env.unwrapped.observation_layout``,
+``env.unwrapped.observation_docs``); ``tests/test_env_api.py`` checks that it is up to date.
+"""
+
+ACTION_SPACE = """
+    ## Action Space
+
+    ``Box(-1, 1, (16,), float32)``: per arm 7 joint channels and 1 gripper channel (the original study's
+    8 control channels per robot). Values outside [-1, 1] are clipped; a wrong shape or a NaN/inf raises
+    ``InvalidInputError`` (a ``ValueError``) and changes nothing.
+
+    ===  ==============================  =================================================================
+    idx  channel                         meaning, by ``control_mode``
+    ===  ==============================  =================================================================
+    0-6  main (right) arm joints J1..J7  ``"joint_delta"`` (default): change of the joint target per step,
+                                         × ``max_joint_delta`` (rad, default 0.05), tracked by the built-in
+                                         cascade PID at physics rate; ``"joint_position"``: absolute target,
+                                         [-1, 1] mapped onto the joint range (continuous joints: ±π rad);
+                                         ``"torque"``: × torque limit (N·m; 39 for J1-J4, 9 for J5-J7)
+    7    main gripper                    target opening: -1 open .. +1 closed
+    8-14 secondary (left) arm J1..J7     as 0-6
+    15   secondary gripper               as 7
+    ===  ==============================  =================================================================
+"""
+
+OBSERVATION_SPACE = """
+    ## Observation Space
+
+    ``Box(-inf, inf, (136,), float32)``, world frame (x: the worker's facing direction, z up), SI units;
+    rotations are the first two columns of the rotation matrix. Everything a controller needs and nothing
+    hidden: the scripted expert acts on this vector alone. Slices by name: ``env.unwrapped.observation_layout``.
+
+    =======  =========================  ==========================================================================
+    slice    field                      meaning (units)
+    =======  =========================  ==========================================================================
+    0:8      main/q_sincos              sin, cos of the continuous joints J1, J3, J5, J7 (interleaved)
+    8:11     main/q_limited             J2, J4, J6 positions (rad)
+    11:18    main/qd                    joint velocities J1..J7 (rad/s)
+    18:19    main/gripper               gripper state, 0 open .. 1 closed
+    19:22    main/tool_pos              tool centre point position (world, m)
+    22:28    main/tool_rot6             tool orientation: rotation-matrix columns x, y (world)
+    28:35    main/joint_target          current joint targets of the built-in PID (rad, unwrapped)
+    35:43    secondary/q_sincos         sin, cos of the continuous joints J1, J3, J5, J7 (interleaved)
+    43:46    secondary/q_limited        J2, J4, J6 positions (rad)
+    46:53    secondary/qd               joint velocities J1..J7 (rad/s)
+    53:54    secondary/gripper          gripper state, 0 open .. 1 closed
+    54:57    secondary/tool_pos         tool centre point position (world, m)
+    57:63    secondary/tool_rot6        tool orientation: rotation-matrix columns x, y (world)
+    63:70    secondary/joint_target     current joint targets of the built-in PID (rad, unwrapped)
+    70:77    avatar/channels            lift (m), shoulder1, shoulder2, elbow right then left (rad)
+    77:84    avatar/channel_velocities  their velocities (m/s, rad/s)
+    84:90    avatar/hand_pos            right then left hand position (world, m)
+    90:96    avatar/hand_vel            right then left hand velocity (world, m/s)
+    96:99    tube/pos                   tube centre (world, m)
+    99:105   tube/rot6                  tube orientation: columns x (the axis) and y
+    105:108  tube/lin_vel               tube centre velocity (m/s)
+    108:111  tube/ang_vel               tube angular velocity (rad/s)
+    111:115  grasp/flags                right hand, left hand, main gripper, secondary gripper hold the tube (0/1)
+    115:119  grasp/arcs                 their anchor on the tube axis, m from the centre (0 when not holding)
+    119:127  stage/one_hot              current stage 1..8
+    127:128  stage/progress             time in stage / nominal stage duration (clipped to 2)
+    128:131  goal/main                  main arm sub-goal point (world, m): its grasp point or tracing target
+    131:134  goal/secondary             secondary arm sub-goal point (world, m)
+    134:136  goal/active                which arm's sub-goal is active (main, secondary)
+    =======  =========================  ==========================================================================
+"""
+
+REWARDS = """
+    ## Rewards
+
+    Staged and dense; the reward is the sum of these terms, each reported (already weighted) in
+    ``info["reward_terms"]``. Weights are the ``reward_weights`` argument (defaults in brackets):
+
+    - ``progress`` [10 per m]: decrease of the active arm's tool distance to its sub-goal (potential
+      difference, while that arm does not hold the tube);
+    - ``tracking`` [-5 per m]: y-z distance between the main gripper and the carrying hand (stages 3-6);
+    - ``tilt`` [-0.5 per rad]: tube tilt once it is lifted;
+    - ``effort`` [-0.01]: normalised effort ``mean((τ/τ_max)²)`` over the step;
+    - ``contact`` [-1]: a robot–human contact during the step (also ``info["cost"] = 1``);
+    - ``stage`` [+5]: each completed stage;
+    - ``success`` [+50]: once, on completing the variant;
+    - ``drop`` [-20]: once, when the tube is dropped.
+
+    ``info`` also holds ``stage`` (1..8), ``stage_name``, ``is_success``, ``cost`` (1 on robot–human
+    contact, Safety-Gymnasium style), ``min_human_distance`` (m), ``tracking_error_yz`` (m; only in stages 3-6
+    while the main gripper holds), ``grasp_forces`` ((4, 3) N: right hand, left hand, main gripper, secondary gripper),
+    and ``failure`` / ``error`` only when the episode failed / the simulation diverged.
+"""
+
+ARGUMENTS = """
+    ## Arguments
+
+    ``gymnasium.make(id, **kwargs)``; a keyword left out keeps the Rust default. Unknown keywords raise a
+    ``ValueError`` listing the allowed ones; bad values raise ``InvalidOptionError`` (a ``ValueError``)
+    naming the field and its allowed range.
+
+    ======================  ===============  ===========================================================
+    keyword                 default          meaning
+    ======================  ===============  ===========================================================
+    ``control_mode``        ``joint_delta``  ``"torque"``, ``"joint_delta"`` or ``"joint_position"``
+    ``frame_skip``          10               physics steps (dt = 2 ms) per env step
+    ``randomize``           True             master switch of the per-episode randomisation
+    ``randomization``       (see core)       dict: ``duration_spread`` 0.2, ``squat_depth`` [0.64, 0.70] m,
+                                             ``tube_offset`` [0.03, 0.02] m, ``hand_path_spread`` 0.08
+                                             rad, ``tremor`` 0.004 rad, ``enabled``
+    ``reward_weights``      (see Rewards)    dict of the weights above
+    ``terminate_on_contact``  True           end the episode on robot–human contact
+    ``contact_margin``      0.0              distance (m) below which robot and human are in contact
+    ``gravity_feedforward``  True            RNEA gravity feed-forward in the built-in PID
+    ``max_joint_delta``     0.05             joint-target change per step at action 1 (rad)
+    ``tube``                (see core)       dict: ``length`` 2.5 m, ``radius`` 0.02 m, ``mass`` 1.6 kg...
+    ``render_mode``         None             ``"rgb_array"`` or ``"human"`` (Matplotlib window)
+    ``width``, ``height``   480, 480         frame size (px)
+    ``camera``              None             None (third-person view) or dict of ``distance`` (m),
+                                             ``azimuth``, ``elevation``, ``fovy`` (deg), ``target`` (m)
+    ``max_episode_steps``   per id           ``TimeLimit`` (``gymnasium.make``'s own argument)
+    ======================  ===============  ===========================================================
+
+    ``env.unwrapped.config`` holds the complete configuration; ``get_state()`` / ``set_state(json)``
+    snapshot and restore the whole simulation; ``metrics`` the episode's running measures.
+"""
+
+EPISODE_END_COMMON = """
+    The episode terminates on success; on robot–human contact (``terminate_on_contact``); when the tube is
+    dropped or the main gripper loses it after stage 2 (the secondary gripper in stage 8); and when the
+    simulation state becomes invalid (``info["error"]``, never a crash). It is truncated by Gymnasium's
+    ``TimeLimit`` after ``max_episode_steps`` (the unwrapped env has no step limit of its own; the vector
+    envs truncate inside the Rust batch at the same count). ``step`` after the end raises
+    ``InvalidCallError``: call ``reset``.
+"""

@@ -1,0 +1,339 @@
+"""Vector envs over the batched Rust env (``srl_gym._core.BatchEnv``): N envs stepped in parallel on a
+rayon pool with the GIL released, one Python call per batch step, into preallocated NumPy buffers.
+
+:class:`SrlVectorEnv` is a :class:`gymnasium.vector.VectorEnv`, the ``vector_entry_point`` of every id::
+
+    envs = gymnasium.make_vec("srl_gym/Assembly-v0", num_envs=8, vectorization_mode="vector_entry_point",
+                              threads=2, autoreset_mode="next_step")
+
+Env ``i`` is seeded with ``seed + i`` (its episode does not depend on ``num_envs`` or ``threads``) and
+equals a single ``gymnasium.make(id)`` env reset with that seed, step for step: after an episode ends,
+the next episode's core seed is drawn from env ``i``'s own ``np_random`` exactly as the single env's
+``reset(seed=None)`` does. Truncation at ``max_episode_steps`` happens inside the Rust batch.
+
+:class:`BatchDriver` holds what the Gymnasium and the Stable-Baselines3 adapters (:mod:`srl_gym.sb3`)
+share: construction from keywords, seeding, autoreset and info conversion.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from srl_gym import _core
+from srl_gym.envs.base import (
+    CONFIG_KWARGS,
+    NO_LIMIT,
+    SEED_BOUND,
+    check_kwargs,
+    check_options,
+    check_render_args,
+    config_overrides,
+)
+
+#: Keywords of the vector envs besides the single env's.
+VECTOR_KWARGS = ("threads", "max_episode_steps", "autoreset_mode", "copy")
+
+
+def default_threads(num_envs: int) -> int:
+    """One worker thread per env, at most one per CPU core."""
+    return max(1, min(num_envs, os.cpu_count() or 1))
+
+
+class BatchDriver:
+    """A ``_core.BatchEnv`` plus per-env NumPy generators for autoreset seeds.
+
+    Args:
+        task: Rust task variant (``"assembly"``, ``"reach"``, ``"trace"``, ``"secure"``).
+        num_envs: number of environments (>= 1).
+        threads: worker threads (default: :func:`default_threads`).
+        max_episode_steps: truncation inside the core (``None``: no limit).
+        **config: the single env's configuration keywords (:data:`srl_gym.envs.base.CONFIG_KWARGS`).
+    """
+
+    def __init__(
+        self,
+        task: str,
+        num_envs: int,
+        threads: int | None = None,
+        max_episode_steps: int | None = None,
+        **config: Any,
+    ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        threads = default_threads(int(num_envs)) if threads is None else threads
+        if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 1:
+            raise ValueError(f"threads must be an integer >= 1, got {threads!r}")
+        overrides = config_overrides(**config)
+        overrides["max_episode_steps"] = NO_LIMIT if max_episode_steps is None else int(max_episode_steps)
+        self.task = task
+        self.overrides_json = json.dumps(overrides)
+        self.core = _core.BatchEnv(task, self.overrides_json, int(num_envs), int(threads))
+        self.num_envs = int(num_envs)
+        self.max_episode_steps = max_episode_steps
+        self.config: dict[str, Any] = json.loads(self.core.config_json)
+        self.rngs: list[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
+        self.action_size = 16
+
+    # -- seeding and resets ------------------------------------------------------------------------------
+
+    def next_seed(self, i: int) -> int:
+        """Draws env ``i``'s next core seed from its generator (as the single env's ``reset(seed=None)``)."""
+        return int(self.rngs[i].integers(SEED_BOUND))
+
+    def reset(self, seed: int | Sequence[int | None] | None = None, stage: int | None = None) -> np.ndarray:
+        """Resets every env: ``seed`` an int (env ``i`` gets ``seed + i``), a sequence of per-env seeds
+        (``None`` entries draw) or ``None`` (every env draws). Returns the observations (a copy)."""
+        n = self.num_envs
+        if seed is None or isinstance(seed, int | np.integer):
+            if seed is not None:
+                if seed < 0:
+                    raise ValueError(f"seed must be >= 0, got {seed}")
+                for i in range(n):
+                    self.rngs[i] = seeding.np_random(int(seed) + i)[0]
+                return self.core.reset(int(seed), stage)
+            seeds: list[int | None] = [None] * n
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"seed must be an int, None or a sequence of {n} seeds, got {len(seeds)}")
+        for i, s in enumerate(seeds):
+            if s is not None:
+                self.rngs[i] = seeding.np_random(int(s))[0]
+            self.core.reset_one(i, int(s) if s is not None else self.next_seed(i), stage)
+        return self.core.observations()
+
+    def reset_done(self, done: np.ndarray) -> None:
+        """Resets the envs where ``done`` with their next seeds (their obs rows are overwritten)."""
+        for i in np.flatnonzero(done):
+            self.core.reset_one(int(i), self.next_seed(int(i)))
+
+    def check_actions(self, actions: Any) -> np.ndarray:
+        """``(N, 16)`` float32 finite actions, or ``InvalidInputError`` (a ``ValueError``)."""
+        a = np.asarray(actions, dtype=np.float32)
+        shape = (self.num_envs, self.action_size)
+        if a.shape != shape:
+            raise _core.InvalidInputError(f"actions must have shape {shape}, got {a.shape}")
+        if not np.isfinite(a).all():
+            row = int(np.flatnonzero(~np.isfinite(a).all(axis=1))[0])
+            raise _core.InvalidInputError(f"actions must be finite, got a NaN or inf in row {row}")
+        return a
+
+    # -- infos -------------------------------------------------------------------------------------------
+
+    def vector_infos(self, mask: np.ndarray | None = None) -> dict[str, Any]:
+        """The last step's infos in Gymnasium's dict-of-arrays form, with ``_key`` masks (``True`` where
+        env ``i`` stepped, and within ``mask`` if given)."""
+        raw = self.core.infos()
+        valid = raw.pop("valid")
+        if mask is not None:
+            valid = valid & mask
+        out: dict[str, Any] = {}
+        for key in ("stage", "is_success", "cost", "min_human_distance", "grasp_forces"):
+            out[key] = raw[key]
+            out["_" + key] = valid
+        tracking = valid & np.isfinite(raw["tracking_error_yz"])
+        if tracking.any():
+            out["tracking_error_yz"], out["_tracking_error_yz"] = raw["tracking_error_yz"], tracking
+        out["stage_name"] = np.array(
+            [_STAGE_NAMES[s] if v else None for s, v in zip(raw["stage"], valid, strict=False)], dtype=object
+        )
+        out["_stage_name"] = valid
+        out["reward_terms"] = {k: v for name, arr in raw["reward_terms"].items() for k, v in
+                               ((name, arr), ("_" + name, valid))}
+        out["_reward_terms"] = valid
+        for key in ("failure", "error"):
+            present = np.array([x is not None for x in raw[key]], dtype=bool) & valid
+            if present.any():
+                out[key] = np.array(raw[key], dtype=object)
+                out["_" + key] = present
+        if not valid.any():
+            return {}
+        return out
+
+
+_STAGE_NAMES = {1: "squat", 2: "grasp", 3: "stand", 4: "raise", 5: "exchange", 6: "carry", 7: "secure",
+                8: "install"}
+
+
+def _select(infos: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
+    """``infos`` with every ``_key`` mask restricted to ``mask`` (nested dicts included)."""
+    out: dict[str, Any] = {}
+    for key, value in infos.items():
+        if key.startswith("_"):
+            out[key] = value & mask
+        elif isinstance(value, dict):
+            out[key] = _select(value, mask)
+        else:
+            out[key] = value
+    return out
+
+
+def _spec_of(driver: "BatchDriver") -> list[tuple[str, str]]:
+    return [(driver.task, driver.overrides_json)] * driver.num_envs
+
+
+class SrlVectorEnv(VectorEnv):
+    """N SRL envs of one id in the batched Rust core (a :class:`gymnasium.vector.VectorEnv`).
+
+    Args:
+        num_envs: number of environments.
+        threads: rayon worker threads (default: one per env, at most the CPU count).
+        max_episode_steps: truncation inside the batch (``make_vec`` passes the id's).
+        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default; the step after an episode's end resets that
+            env and ignores its action) or ``SAME_STEP`` (reset within the ending step; its final
+            observation and info are in ``infos["final_obs"]`` / ``infos["final_info"]``); also as strings.
+        copy: return copies of the preallocated buffers (default ``True``); ``False`` returns the
+            buffers themselves, overwritten by the next step.
+        **kwargs: the single env's keywords (``control_mode``, ``frame_skip``, ..., ``render_mode``,
+            ``width``, ``height``, ``camera``); unknown ones raise ``ValueError``.
+    """
+
+    TASK: ClassVar[str] = "assembly"
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array"],
+        "render_fps": 50,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        threads: int | None = None,
+        max_episode_steps: int | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        copy: bool = True,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 480,
+        camera: dict[str, Any] | None = None,
+        **config: Any,
+    ) -> None:
+        check_kwargs(config, CONFIG_KWARGS + VECTOR_KWARGS + ("render_mode", "width", "height", "camera"),
+                     type(self).__name__)
+        check_render_args(render_mode, width, height, camera)
+        if render_mode == "human":
+            raise ValueError("the vector env renders 'rgb_array' frames only (one per env)")
+        mode = AutoresetMode(autoreset_mode)
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ValueError(f"autoreset_mode must be NEXT_STEP or SAME_STEP, got {mode}")
+        self.driver = BatchDriver(self.TASK, num_envs, threads, max_episode_steps, **config)
+        self.num_envs = self.driver.num_envs
+        self.copy = copy
+        self.render_mode = render_mode
+        self.width, self.height, self.camera = int(width), int(height), camera
+        cfg = self.driver.config
+        self.dt = cfg["dt"] * cfg["frame_skip"]
+        self.metadata = {**type(self).metadata, "render_fps": round(1.0 / self.dt), "autoreset_mode": mode}
+        self.autoreset_mode = mode
+        self.single_action_space = spaces.Box(-1.0, 1.0, (16,), np.float32)
+        self.single_observation_space = spaces.Box(-np.inf, np.inf, (self.driver.core.obs_size,), np.float32)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.observation_layout: dict[str, tuple[int, int]] = self.driver.core.observation_layout
+        self.observation_docs: dict[str, str] = self.driver.core.observation_docs
+        self.config = cfg
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+
+    def srl_spec(self) -> list[tuple[str, str]]:
+        """(task, config overrides JSON) per sub-env, for :class:`srl_gym.ExpertPolicy`."""
+        return _spec_of(self.driver)
+
+    def reset(
+        self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Resets every env (``seed + i`` for an int seed); ``options={"stage": k}`` as the single env."""
+        stage = check_options(options)
+        if seed is not None and isinstance(seed, int | np.integer):
+            self._np_random, self._np_random_seed = seeding.np_random(int(seed))
+        obs = self.driver.reset(seed, stage)
+        self._autoreset[:] = False
+        return obs, {}
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+        core = self.driver.core
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._autoreset.any():
+            # Envs whose episode ended last step are reset now, their actions ignored.
+            actions = self.driver.check_actions(actions)
+            resetting = self._autoreset.copy()
+            self.driver.reset_done(resetting)
+            obs, rewards, terminated, truncated = core.step(actions, ~resetting)
+            rewards[resetting] = 0.0
+            terminated[resetting] = False
+            truncated[resetting] = False
+            infos = self.driver.vector_infos(~resetting)
+        else:
+            obs, rewards, terminated, truncated = core.step(actions)
+            infos = self.driver.vector_infos()
+        done = terminated | truncated
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            for i in np.flatnonzero(done):
+                final_obs[i] = obs[i].copy()
+            # As Gymnasium's SyncVectorEnv: the ending step's info moves to final_info, the reset's
+            # (empty) info takes its place at the top level.
+            final_info = _select(infos, done)
+            infos = _select(infos, ~done)
+            infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
+            infos["final_info"], infos["_final_info"] = final_info, done.copy()
+            self.driver.reset_done(done)
+            obs = core.observations()
+        self._autoreset = done.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else self._autoreset
+        if self.copy:
+            return obs.copy(), rewards.copy(), terminated.copy(), truncated.copy(), infos
+        return obs, rewards, terminated, truncated, infos
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """``rgb_array``: one ``(height, width, 3)`` uint8 frame per env."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode='rgb_array'")
+            return None
+        return tuple(
+            self.driver.core.render(i, self.width, self.height, self.camera) for i in range(self.num_envs)
+        )
+
+    def get_state(self, i: int) -> str:
+        """Env ``i``'s simulation state as JSON."""
+        return self.driver.core.get_state(i)
+
+    def set_state(self, i: int, state: str) -> None:
+        """Restores env ``i`` from :meth:`get_state` JSON."""
+        self.driver.core.set_state(i, state)
+        self._autoreset[i] = False
+
+    def metrics(self, i: int) -> dict[str, Any] | None:
+        """Env ``i``'s running measures."""
+        return self.driver.core.metrics(i)
+
+
+class AssemblyVectorEnv(SrlVectorEnv):
+    """``srl_gym/Assembly-v0`` batched (see :class:`SrlVectorEnv`, :class:`srl_gym.envs.AssemblyEnv`)."""
+
+    TASK = "assembly"
+
+
+class ReachVectorEnv(SrlVectorEnv):
+    """``srl_gym/Reach-v0`` batched (see :class:`SrlVectorEnv`, :class:`srl_gym.envs.ReachEnv`)."""
+
+    TASK = "reach"
+
+
+class TraceVectorEnv(SrlVectorEnv):
+    """``srl_gym/Trace-v0`` batched (see :class:`SrlVectorEnv`, :class:`srl_gym.envs.TraceEnv`)."""
+
+    TASK = "trace"
+
+
+class SecureVectorEnv(SrlVectorEnv):
+    """``srl_gym/Secure-v0`` batched (see :class:`SrlVectorEnv`, :class:`srl_gym.envs.SecureEnv`)."""
+
+    TASK = "secure"

@@ -1,0 +1,75 @@
+"""The Stable-Baselines3 adapter: VecEnv semantics (same-step autoreset, terminal_observation,
+TimeLimit.truncated), the attribute/method API, a PPO smoke run and evaluate_policy."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3 import PPO
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
+
+from srl_gym.sb3 import SrlVecEnv, make_vec_env
+
+
+def test_autoreset_and_terminal_observation() -> None:
+    venv = SrlVecEnv("srl_gym/Reach-v0", n_envs=2, threads=2, max_episode_steps=5)
+    venv.seed(4)
+    obs = venv.reset()
+    single = gym.make("srl_gym/Reach-v0", max_episode_steps=5)
+    s_obs, _ = single.reset(seed=4)
+    assert np.array_equal(obs[0], s_obs)
+    acts = np.random.default_rng(0).uniform(-1, 1, (5, 2, 16)).astype(np.float32)
+    for t in range(5):
+        obs, rewards, dones, infos = venv.step(acts[t])
+        s_obs, r, _te, tr, _ = single.step(acts[t, 0])
+        assert rewards.dtype == np.float32 and np.isclose(rewards[0], r)
+    assert dones.all() and tr
+    assert np.array_equal(infos[0]["terminal_observation"], s_obs)
+    assert infos[0]["TimeLimit.truncated"] is True
+    s_obs, _ = single.reset()
+    assert np.array_equal(obs[0], s_obs)
+
+
+def test_vecenv_api() -> None:
+    venv = SrlVecEnv("srl_gym/Secure-v0", n_envs=3, threads=1, render_mode="rgb_array", width=32, height=24)
+    venv.seed(0)
+    venv.reset()
+    assert venv.env_is_wrapped(Monitor) == [False] * 3
+    assert venv.get_attr("render_mode") == ["rgb_array"] * 3
+    assert venv.get_attr("spec", [0])[0].id == "srl_gym/Secure-v0"
+    venv.set_attr("camera", {"distance": 4.0})
+    states = venv.env_method("get_state", indices=[1])
+    venv.env_method("set_state", states[0], indices=[2])
+    assert venv.env_method("get_state", indices=[2]) == states
+    assert venv.env_method("metrics", indices=0)[0]["stage"] == 7
+    with pytest.raises(AttributeError):
+        venv.env_method("explode")
+    assert venv.render().ndim == 3
+    venv.close()
+
+
+def test_ppo_2048_steps() -> None:
+    venv = make_vec_env("srl_gym/Reach-v0", n_envs=4, seed=0, threads=2)
+    model = PPO("MlpPolicy", venv, n_steps=512, batch_size=256, n_epochs=1, seed=0, device="cpu")
+    model.learn(2048)
+    assert model.num_timesteps >= 2048
+
+
+def test_evaluate_policy_zero_and_random() -> None:
+    venv = make_vec_env("srl_gym/Reach-v0", n_envs=2, seed=0, threads=2, max_episode_steps=20)
+
+    class Zero:
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            return np.zeros((len(obs), 16), np.float32), None
+
+    class Random:
+        rng = np.random.default_rng(0)
+
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            return self.rng.uniform(-1, 1, (len(obs), 16)).astype(np.float32), None
+
+    for policy in (Zero(), Random()):
+        rewards, lengths = evaluate_policy(policy, venv, n_eval_episodes=4, return_episode_rewards=True)
+        assert len(rewards) == 4 and all(0 < n <= 20 for n in lengths)

@@ -56,7 +56,7 @@ def run_demo(seed: int, out: Path, video: bool = True, fps: int = 25, width: int
         log["hand"].append(hands[carrying].tolist())
         log["q"].append(q.tolist())
         log["target"].append(target.tolist())
-        log["track"].append(float(info["tracking_error_yz"]))
+        log["track"].append(float(info.get("tracking_error_yz", np.nan)))
         log["hd"].append(float(info["min_human_distance"]))
         if video and step % every == 0:
             frames.append(env.render())

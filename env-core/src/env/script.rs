@@ -22,6 +22,9 @@ use super::config::Randomization;
 /// Nominal stage durations (s) before randomisation; 0 for stages that wait for the robot.
 pub const NOMINAL_DURATION: [f64; 8] = [2.5, 0.0, 3.5, 4.0, 4.0, 3.5, 0.0, 2.0];
 
+/// Deepest squat (lift channel, m below standing) the worker uses to reach the tube.
+pub const MAX_SQUAT_DEPTH: f64 = 0.74;
+
 /// Arc coordinate (m from the tube centre, toward the front end) where the right hand grips the tube.
 pub const RIGHT_HAND_ARC: f64 = 0.75;
 /// The main gripper grasps this far behind the hand (m along the tube).
@@ -101,21 +104,28 @@ pub fn draw_episode(
             *d *= 1.0 + rng.random_range(-r.duration_spread..=r.duration_spread);
         }
     }
-    let squat_depth = if on { rng.random_range(r.squat_depth[0]..=r.squat_depth[1]) } else { 0.5 * (r.squat_depth[0] + r.squat_depth[1]) };
-    let lift_down = -squat_depth;
-    // The tube lies on the floor beside the squatting worker's right hand (hand at its hanging pose).
-    let mut hanging = DOWN.channels;
-    hanging[CH_LIFT] = lift_down;
-    let hang_hand = crate::scene::avatar::hand_position(avatar, lift_down, Side::Right, arm_of(&hanging, Side::Right));
+    let drawn_depth = if on { rng.random_range(r.squat_depth[0]..=r.squat_depth[1]) } else { 0.5 * (r.squat_depth[0] + r.squat_depth[1]) };
     let (dx, dy) = if on {
         (rng.random_range(-r.tube_offset[0]..=r.tube_offset[0]), rng.random_range(-r.tube_offset[1]..=r.tube_offset[1]))
     } else {
         (0.0, 0.0)
     };
-    let grip = Point3::new(hang_hand.x + dx, hang_hand.y + dy, tube.radius);
+    // The tube lies on the floor beside the squatting worker's right hand (hand at its hanging pose,
+    // offset by (dx, dy)). A worker whose hand cannot reach the floor there squats deeper.
+    let mut squat_depth = drawn_depth;
+    let (grip, right_reach, hanging) = loop {
+        let mut hanging = DOWN.channels;
+        hanging[CH_LIFT] = -squat_depth;
+        let hang_hand = crate::scene::avatar::hand_position(avatar, -squat_depth, Side::Right, arm_of(&hanging, Side::Right));
+        let grip = Point3::new(hang_hand.x + dx, hang_hand.y + dy, tube.radius);
+        let (reach, residual) = solve_hand_reach(avatar, -squat_depth, Side::Right, grip, arm_of(&hanging, Side::Right));
+        if residual < 1e-3 || squat_depth >= MAX_SQUAT_DEPTH {
+            break (grip, reach, hanging);
+        }
+        squat_depth = (squat_depth + 0.01).min(MAX_SQUAT_DEPTH);
+    };
     let tube_start = tube_centre_for(&grip, RIGHT_HAND_ARC);
     let spread = if on { r.hand_path_spread } else { 0.0 };
-    let (right_reach, _) = solve_hand_reach(avatar, lift_down, Side::Right, grip, arm_of(&hanging, Side::Right));
     let squat = with_arm(hanging, Side::Right, right_reach);
     let mut stand = perturbed(rng, &STAND_GRAB.channels, spread * 0.5, &[1, 2, 3]);
     stand = with_arm(stand, Side::Left, arm_of(&STAND_GRAB.channels, Side::Left));

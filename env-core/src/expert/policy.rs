@@ -476,9 +476,25 @@ impl Expert {
                 break;
             }
         }
-        if let Some((q, s, _)) = best {
-            self.targets[0] = q;
-            self.trace_s = Some(s);
+        match best {
+            Some((q, s, cost)) if cost < 1.0 => {
+                self.targets[0] = q;
+                self.trace_s = Some(s);
+            }
+            _ => {
+                // No orientation of the schedule is reachable smoothly: keep the gripper on the hand's
+                // path with position-only IK (the grasp is a point attachment), orientation free.
+                let base = self.scene.world_from_base(0);
+                let target = base.inverse() * Isometry3::from_parts(Translation3::from(point.coords), UnitQuaternion::identity());
+                let options = IkOptions { max_restarts: 0, position_only: true, ..IkOptions::default() };
+                let r = solve_ik(&self.scene.arm, &mut self.ik, &target, &seed, &options, &mut self.rng);
+                if r.success {
+                    self.targets[0] = unwrap_to(&seed, &r.q, |j| self.scene.arm.is_limited(j));
+                } else if let Some((q, s, _)) = best {
+                    self.targets[0] = q;
+                    self.trace_s = Some(s);
+                }
+            }
         }
     }
 

@@ -1,0 +1,198 @@
+"""Train a Stable-Baselines3 agent (PPO or SAC) on an SRL Gym env.
+
+    python baselines/train.py --algo ppo --env srl_gym/Reach-v0 --seed 0 \
+        --timesteps 3000000 --wall-minutes 12 --out baselines/runs/ppo_reach_s0
+
+Hyperparameters come from ``--config`` (default ``baselines/configs/<algo>_<env>.json``).
+Writes into ``--out``: ``config.json`` (resolved), ``progress.csv`` (timesteps, wall_s, episodes,
+mean_return, success_rate over the last 20 episodes), ``checkpoints/``, and ``final_model.zip``.
+Training stops at ``--timesteps`` or at ``--wall-minutes``, whichever comes first.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import sys
+import time
+from collections import deque
+from pathlib import Path
+from typing import Any
+
+HERE = Path(__file__).resolve().parent
+
+
+def env_short(env_id: str) -> str:
+    """``srl_gym/Reach-v0`` -> ``reach``."""
+    return env_id.split("/")[-1].split("-")[0].lower()
+
+
+def default_config(algo: str, env_id: str) -> Path:
+    return HERE / "configs" / f"{algo}_{env_short(env_id)}.json"
+
+
+def load_config(path: str | os.PathLike[str]) -> dict[str, Any]:
+    with open(path) as f:
+        cfg = json.load(f)
+    cfg.setdefault("n_envs", 1)
+    cfg.setdefault("hyperparams", {})
+    cfg.setdefault("env_kwargs", {})
+    cfg.setdefault("checkpoint_every", 100_000)
+    cfg.setdefault("log_every", 5_000)
+    return cfg
+
+
+def make_callbacks(out: Path, n_envs: int, wall_minutes: float | None, cfg: dict[str, Any], total: int,
+                   progress: bool):
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
+
+    class CsvLogCallback(BaseCallback):
+        """Every ``log_every`` timesteps: a CSV row with the last-20-episode return and success rate."""
+
+        FIELDS = ("timesteps", "wall_s", "episodes", "mean_return", "success_rate", "mean_length")
+
+        def __init__(self, path: Path, log_every: int) -> None:
+            super().__init__()
+            self.path, self.log_every = path, int(log_every)
+            self.returns: deque[float] = deque(maxlen=20)
+            self.lengths: deque[float] = deque(maxlen=20)
+            self.successes: deque[float] = deque(maxlen=20)
+            self.episodes = 0
+            self.next_log = 0
+            self.t0 = time.perf_counter()
+
+        def _on_training_start(self) -> None:
+            self.t0 = time.perf_counter()
+            self.file = open(self.path, "w", newline="")
+            self.writer = csv.writer(self.file)
+            self.writer.writerow(self.FIELDS)
+            self.next_log = self.log_every
+
+        def _on_step(self) -> bool:
+            for info, done in zip(self.locals["infos"], self.locals["dones"]):
+                if done and "episode" in info:
+                    self.episodes += 1
+                    self.returns.append(float(info["episode"]["r"]))
+                    self.lengths.append(float(info["episode"]["l"]))
+                    self.successes.append(float(bool(info.get("is_success", False))))
+            if self.num_timesteps >= self.next_log:
+                self.write()
+                while self.next_log <= self.num_timesteps:
+                    self.next_log += self.log_every
+            return True
+
+        def write(self) -> None:
+            if self.num_timesteps == getattr(self, "last_written", -1):
+                return
+            self.last_written = self.num_timesteps
+            mean = lambda d: (sum(d) / len(d)) if d else float("nan")  # noqa: E731
+            self.writer.writerow([self.num_timesteps, f"{time.perf_counter() - self.t0:.1f}", self.episodes,
+                                  f"{mean(self.returns):.4f}", f"{mean(self.successes):.3f}",
+                                  f"{mean(self.lengths):.1f}"])
+            self.file.flush()
+
+        def _on_training_end(self) -> None:
+            self.write()
+            self.file.close()
+
+    class WallClockStop(BaseCallback):
+        """Returns ``False`` (stops training) once ``minutes`` of wall time have passed."""
+
+        def __init__(self, minutes: float) -> None:
+            super().__init__()
+            self.limit_s = 60.0 * minutes
+            self.t0 = time.perf_counter()
+
+        def _on_training_start(self) -> None:
+            self.t0 = time.perf_counter()
+
+        def _on_step(self) -> bool:
+            if time.perf_counter() - self.t0 >= self.limit_s:
+                print(f"\nwall-clock limit reached at {self.num_timesteps} timesteps", flush=True)
+                return False
+            return True
+
+    class TqdmProgress(BaseCallback):
+        """A tqdm bar over timesteps (SB3's own ``progress_bar=True`` needs ``rich`` as well)."""
+
+        def _on_training_start(self) -> None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit="step", dynamic_ncols=True, mininterval=5.0, file=sys.stderr)
+
+        def _on_step(self) -> bool:
+            self.bar.update(self.num_timesteps - self.bar.n)
+            return True
+
+        def _on_training_end(self) -> None:
+            self.bar.close()
+
+    cbs: list[BaseCallback] = [CsvLogCallback(out / "progress.csv", cfg["log_every"])]
+    every = int(cfg["checkpoint_every"])
+    if every > 0:
+        cbs.append(CheckpointCallback(max(every // n_envs, 1), str(out / "checkpoints"), name_prefix="model"))
+    if wall_minutes:
+        cbs.append(WallClockStop(wall_minutes))
+    if progress:
+        cbs.append(TqdmProgress())
+    return CallbackList(cbs)
+
+
+def train(algo: str, env_id: str, seed: int, timesteps: int, out: str | os.PathLike[str],
+          config: str | os.PathLike[str] | None = None, wall_minutes: float | None = None,
+          progress: bool = True) -> dict[str, Any]:
+    """Trains and saves ``out/final_model.zip``; returns a small summary dict (also ``out/train.json``)."""
+    import torch
+    from stable_baselines3 import PPO, SAC
+
+    from srl_gym.sb3 import make_vec_env
+
+    torch.set_num_threads(1)
+    algo = algo.lower()
+    cls = {"ppo": PPO, "sac": SAC}[algo]
+    cfg_path = Path(config) if config else default_config(algo, env_id)
+    cfg = load_config(cfg_path)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    n_envs = int(cfg["n_envs"])
+    venv = make_vec_env(env_id, n_envs=n_envs, seed=seed, threads=1, **cfg["env_kwargs"])
+    hp = dict(cfg["hyperparams"])
+    if "net_arch" in hp:  # shorthand
+        hp.setdefault("policy_kwargs", {})["net_arch"] = hp.pop("net_arch")
+    model = cls("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **hp)
+    resolved = {"algo": algo, "env": env_id, "seed": seed, "timesteps": timesteps, "wall_minutes": wall_minutes,
+                "config_file": str(cfg_path), **cfg}
+    (out / "config.json").write_text(json.dumps(resolved, indent=2))
+    callbacks = make_callbacks(out, n_envs, wall_minutes, cfg, timesteps, progress)
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=timesteps, callback=callbacks)
+    wall = time.perf_counter() - t0
+    model.save(out / "final_model.zip")
+    summary = {"algo": algo, "env": env_id, "seed": seed, "timesteps": int(model.num_timesteps),
+               "wall_s": round(wall, 1), "steps_per_s": round(model.num_timesteps / wall, 1),
+               "model": str(out / "final_model.zip")}
+    (out / "train.json").write_text(json.dumps(summary, indent=2))
+    venv.close()
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--algo", choices=("ppo", "sac"), required=True)
+    p.add_argument("--env", default="srl_gym/Reach-v0")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--timesteps", type=int, default=1_000_000)
+    p.add_argument("--wall-minutes", type=float, default=None, help="stop after this much wall time")
+    p.add_argument("--out", required=True, help="run directory (models, checkpoints, progress.csv)")
+    p.add_argument("--config", default=None, help="JSON config (default: configs/<algo>_<env>.json)")
+    p.add_argument("--no-progress", action="store_true", help="no tqdm progress bar")
+    a = p.parse_args(argv)
+    s = train(a.algo, a.env, a.seed, a.timesteps, a.out, a.config, a.wall_minutes, not a.no_progress)
+    print(json.dumps(s))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -85,9 +85,17 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--results", default="baselines/results")
     p.add_argument("--out", default="baselines/results/table.md")
+    p.add_argument("--readme", default=None,
+                   help="also replace the text between <!-- table:start --> and <!-- table:end --> in this file")
     a = p.parse_args(argv)
     md = table(load(Path(a.results))) + NOTES
     Path(a.out).write_text(md)
+    if a.readme:
+        readme = Path(a.readme)
+        text = readme.read_text()
+        start, end = "<!-- table:start -->", "<!-- table:end -->"
+        i, j = text.index(start) + len(start), text.index(end)
+        readme.write_text(text[:i] + "\n" + md + text[j:])
     print(md)
     return 0
 

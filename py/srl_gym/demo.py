@@ -18,13 +18,18 @@ import numpy as np
 
 from .expert import ExpertPolicy
 
+#: The demo's camera: closer than the default view, from the front right.
+CAMERA = {"target": [-0.4, 0.0, 0.85], "distance": 3.1, "azimuth": -50.0, "elevation": 16.0, "fovy": 48.0}
+
 STAGES = ["squat", "grasp", "stand", "raise", "exchange", "carry", "secure", "install"]
 
 
 def run_demo(seed: int, out: Path, video: bool = True, fps: int = 25, width: int = 480, height: int = 480) -> dict[str, Any]:
     """Runs one expert episode of Assembly-v0 and writes the artefacts; returns the metrics."""
     out.mkdir(parents=True, exist_ok=True)
-    env = gym.make("srl_gym/Assembly-v0", render_mode="rgb_array" if video else None, width=width, height=height)
+    env = gym.make(
+        "srl_gym/Assembly-v0", render_mode="rgb_array" if video else None, width=width, height=height, camera=CAMERA
+    )
     base = env.unwrapped
     layout = base.observation_layout
     policy = ExpertPolicy(env, seed=seed)

@@ -60,7 +60,7 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
                 "failure": info.get("failure"),
                 "return": ret,
                 "length": steps,
-                "max_tracking_error_yz_m": float(m.get("max_tracking_error_yz", float("nan"))),
+                "max_tracking_error_yz_m": float(m["max_tracking_error_yz"]) if m.get("tracking_samples") else float("nan"),
                 "robot_human_contacts": int(cost),
                 "min_human_distance_m": float(m.get("min_human_distance", float("nan"))),
                 "wall_s": time.perf_counter() - t0,

@@ -408,6 +408,9 @@ impl Expert {
             }
             Phase::Descend { from, to, rot, t } => {
                 *t += dt;
+                // The tube may have moved since planning (the worker's grasp drags it): descend onto
+                // the live grasp point.
+                *to = o.goal[arm];
                 let s = min_jerk(*t / self.options.descend_time);
                 let p = from.coords.lerp(&to.coords, s);
                 let (rot, t_now, to) = (*rot, *t, *to);

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Reproduces baselines/results/ (the runs of baselines/README.md), two training processes at a time.
+#   bash baselines/run_all.sh            # every phase, in order (≈ 50 min on 2 cores)
+#   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | report
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PY:-.venv/bin/python}
+RUNS=baselines/runs
+RES=baselines/results
+mkdir -p "$RUNS/logs" "$RES"
+
+train() {  # algo env-short env-id seed minutes
+  $PY baselines/train.py --algo "$1" --env "$3" --seed "$4" --timesteps 50000000 --wall-minutes "$5" \
+    --out "$RUNS/$1_$2_s$4" > "$RUNS/logs/$1_$2_s$4.log" 2>&1
+  $PY baselines/evaluate.py --policy "$RUNS/$1_$2_s$4/final_model.zip" --env "$3" --episodes 20 \
+    --json "$RES/eval_$1_$2_s$4.json" > "$RUNS/logs/eval_$1_$2_s$4.txt"
+}
+
+phase() {
+  case "$1" in
+    reach)    train ppo reach srl_gym/Reach-v0 0 12 & train sac reach srl_gym/Reach-v0 0 12 & wait ;;
+    trace)    train ppo trace srl_gym/Trace-v0 0 12 & train sac trace srl_gym/Trace-v0 0 12 & wait ;;
+    seeds)    train ppo reach srl_gym/Reach-v0 1 8 & train ppo reach srl_gym/Reach-v0 2 8 & wait ;;
+    assembly) train ppo reach srl_gym/Reach-v0 3 8 & train ppo assembly srl_gym/Assembly-v0 0 10 & wait ;;
+    eval_ref)
+      for env in Reach Trace Secure Assembly; do
+        low=$(echo "$env" | tr A-Z a-z)
+        for p in expert random; do
+          $PY baselines/evaluate.py --policy $p --env "srl_gym/$env-v0" --episodes 20 --json "$RES/eval_${p}_${low}.json"
+        done
+      done ;;
+    report)
+      $PY baselines/plot.py --runs "$RUNS" --out "$RES"
+      for r in "$RUNS"/*/train.json; do cp "$r" "$RES/train_$(basename "$(dirname "$r")").json"; done
+      $PY baselines/results.py --results "$RES" --out "$RES/table.md" --readme baselines/README.md ;;
+    *) echo "unknown phase $1"; exit 2 ;;
+  esac
+}
+
+if [ $# -eq 0 ]; then
+  for p in eval_ref reach trace seeds assembly report; do phase "$p"; done
+else
+  for p in "$@"; do phase "$p"; done
+fi

@@ -4,7 +4,9 @@ use env_core::render::{write_png, Camera, Renderer, Scene};
 use env_core::task::TaskVariant;
 
 fn main() {
-    let out = std::env::args().nth(1).unwrap_or_else(|| "target/stages".into());
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "target/stages".into());
     std::fs::create_dir_all(&out).unwrap();
     let config = EnvConfig::for_task(TaskVariant::Assembly);
     let mut env = Env::new(config.clone()).unwrap();

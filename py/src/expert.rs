@@ -4,7 +4,9 @@
 use std::sync::{Mutex, PoisonError};
 
 use env_core::env::EnvConfig;
-use env_core::expert::benchmark::{benchmark_query, obstacles_from_json, plan_dual_arm, query_scene, AvatarPose, DualArmPlan};
+use env_core::expert::benchmark::{
+    benchmark_query, obstacles_from_json, plan_dual_arm, query_scene, AvatarPose, DualArmPlan,
+};
 use env_core::expert::{Expert as CoreExpert, ExpertOptions};
 use env_core::planning::{Method, PlannerOptions};
 use env_core::task::TaskVariant;
@@ -17,13 +19,27 @@ use crate::errors;
 
 fn task(py: Python<'_>, name: &str) -> PyResult<TaskVariant> {
     TaskVariant::parse(name).ok_or_else(|| {
-        errors::to_py(py, Error::InvalidOption { name: "task".into(), value: format!("{name:?}"), allowed: "\"assembly\", \"reach\", \"trace\", \"secure\"".into() })
+        errors::to_py(
+            py,
+            Error::InvalidOption {
+                name: "task".into(),
+                value: format!("{name:?}"),
+                allowed: "\"assembly\", \"reach\", \"trace\", \"secure\"".into(),
+            },
+        )
     })
 }
 
 fn method(py: Python<'_>, name: &str) -> PyResult<Method> {
     name.parse::<Method>().map_err(|_| {
-        errors::to_py(py, Error::InvalidOption { name: "method".into(), value: format!("{name:?}"), allowed: "\"gd_rrt_connect\", \"rrt_connect\", \"hybrid_rrt\"".into() })
+        errors::to_py(
+            py,
+            Error::InvalidOption {
+                name: "method".into(),
+                value: format!("{name:?}"),
+                allowed: "\"gd_rrt_connect\", \"rrt_connect\", \"hybrid_rrt\"".into(),
+            },
+        )
     })
 }
 
@@ -38,28 +54,65 @@ impl Expert {
     /// An expert for the environment `task` built with the config overrides `overrides_json`.
     #[new]
     #[pyo3(signature = (task_name, overrides_json="{}", seed=0, method_name="gd_rrt_connect"))]
-    fn new(py: Python<'_>, task_name: &str, overrides_json: &str, seed: u64, method_name: &str) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        task_name: &str,
+        overrides_json: &str,
+        seed: u64,
+        method_name: &str,
+    ) -> PyResult<Self> {
         let variant = task(py, task_name)?;
         let method = method(py, method_name)?;
-        let config = EnvConfig::from_overrides(variant, overrides_json).map_err(|e| errors::to_py(py, e))?;
-        let options = ExpertOptions { seed, method, ..ExpertOptions::default() };
-        let inner = errors::detach_guarded(py, || CoreExpert::new(&config, options))?.map_err(|e| errors::to_py(py, e))?;
-        Ok(Self { inner: Mutex::new(inner) })
+        let config =
+            EnvConfig::from_overrides(variant, overrides_json).map_err(|e| errors::to_py(py, e))?;
+        let options = ExpertOptions {
+            seed,
+            method,
+            ..ExpertOptions::default()
+        };
+        let inner = errors::detach_guarded(py, || CoreExpert::new(&config, options))?
+            .map_err(|e| errors::to_py(py, e))?;
+        Ok(Self {
+            inner: Mutex::new(inner),
+        })
     }
 
     /// Forgets the episode (call when a new episode starts).
     fn reset(&self) {
-        self.inner.lock().unwrap_or_else(PoisonError::into_inner).reset();
+        self.inner
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .reset();
     }
 
     /// The 16 action channels (float32) for one observation.
-    fn act<'py>(&self, py: Python<'py>, obs: PyReadonlyArray1<'py, f32>) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let obs = obs.as_slice().map_err(|e| errors::to_py(py, Error::InvalidOption { name: "obs".into(), value: e.to_string(), allowed: "a contiguous float32 vector".into() }))?.to_vec();
+    fn act<'py>(
+        &self,
+        py: Python<'py>,
+        obs: PyReadonlyArray1<'py, f32>,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let obs = obs
+            .as_slice()
+            .map_err(|e| {
+                errors::to_py(
+                    py,
+                    Error::InvalidOption {
+                        name: "obs".into(),
+                        value: e.to_string(),
+                        allowed: "a contiguous float32 vector".into(),
+                    },
+                )
+            })?
+            .to_vec();
         let inner = &self.inner;
         let action = errors::detach_guarded(py, move || {
             let mut e = inner.lock().unwrap_or_else(PoisonError::into_inner);
             if obs.len() != e.observation_size() {
-                return Err(Error::WrongLength { name: "obs", got: obs.len(), expected: e.observation_size() });
+                return Err(Error::WrongLength {
+                    name: "obs",
+                    got: obs.len(),
+                    expected: e.observation_size(),
+                });
             }
             if let Some(index) = obs.iter().position(|v| !v.is_finite()) {
                 return Err(Error::NonFinite { name: "obs", index });
@@ -75,7 +128,11 @@ impl Expert {
     /// The joint targets the expert commands, (2, 7): main arm, secondary arm (rad, unwrapped).
     #[getter]
     fn targets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let t = *self.inner.lock().unwrap_or_else(PoisonError::into_inner).targets();
+        let t = *self
+            .inner
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .targets();
         let rows: Vec<Vec<f64>> = t.iter().map(|r| r.to_vec()).collect();
         PyArray2::from_vec2(py, &rows).expect("2 x 7")
     }
@@ -84,7 +141,12 @@ impl Expert {
     /// nodes, waypoints, duration_s).
     #[getter]
     fn plans<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let plans = self.inner.lock().unwrap_or_else(PoisonError::into_inner).plans.clone();
+        let plans = self
+            .inner
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .plans
+            .clone();
         let list = PyList::empty(py);
         for p in plans {
             let d = PyDict::new(py);
@@ -106,7 +168,14 @@ fn avatar(py: Python<'_>, name: &str) -> PyResult<AvatarPose> {
     match name {
         "standing" => Ok(AvatarPose::Standing),
         "squatting" => Ok(AvatarPose::Squatting),
-        _ => Err(errors::to_py(py, Error::InvalidOption { name: "avatar".into(), value: format!("{name:?}"), allowed: "\"standing\", \"squatting\"".into() })),
+        _ => Err(errors::to_py(
+            py,
+            Error::InvalidOption {
+                name: "avatar".into(),
+                value: format!("{name:?}"),
+                allowed: "\"standing\", \"squatting\"".into(),
+            },
+        )),
     }
 }
 
@@ -120,7 +189,11 @@ fn plan_dict<'py>(py: Python<'py>, p: &DualArmPlan) -> PyResult<Bound<'py, PyDic
     d.set_item("time_s", p.time_s)?;
     d.set_item("search_time_s", p.search_time_s)?;
     let rows: Vec<Vec<f64>> = p.path.iter().map(|r| r.to_vec()).collect();
-    let path = if rows.is_empty() { numpy::PyArray2::<f64>::zeros(py, [0, 14], false) } else { PyArray2::from_vec2(py, &rows).expect("k x 14") };
+    let path = if rows.is_empty() {
+        numpy::PyArray2::<f64>::zeros(py, [0, 14], false)
+    } else {
+        PyArray2::from_vec2(py, &rows).expect("k x 14")
+    };
     d.set_item("path", path)?;
     d.set_item("failure", p.failure.clone())?;
     Ok(d)
@@ -146,7 +219,11 @@ pub fn plan<'py>(
     let method = method(py, method_name)?;
     let pose = avatar(py, avatar_pose)?;
     let obstacles = obstacles_from_json(obstacles_json).map_err(|e| errors::to_py(py, e))?;
-    let options = PlannerOptions { max_iterations, step_size, ..PlannerOptions::default() };
+    let options = PlannerOptions {
+        max_iterations,
+        step_size,
+        ..PlannerOptions::default()
+    };
     options.validate().map_err(|e| errors::to_py(py, e))?;
     let result = errors::detach_guarded(py, move || -> env_core::Result<DualArmPlan> {
         let mut scene = query_scene(&obstacles, pose)?;
@@ -160,7 +237,12 @@ pub fn plan<'py>(
 /// the backpack, the other arm, the floor and `obstacles_json` (the planner's own check).
 #[pyfunction]
 #[pyo3(signature = (q, obstacles_json="[]", avatar_pose="standing"))]
-pub fn is_valid(py: Python<'_>, q: Bound<'_, PyAny>, obstacles_json: &str, avatar_pose: &str) -> PyResult<bool> {
+pub fn is_valid(
+    py: Python<'_>,
+    q: Bound<'_, PyAny>,
+    obstacles_json: &str,
+    avatar_pose: &str,
+) -> PyResult<bool> {
     let q = crate::convert::vector::<14>(py, "q", &q)?;
     let pose = avatar(py, avatar_pose)?;
     let obstacles = obstacles_from_json(obstacles_json).map_err(|e| errors::to_py(py, e))?;
@@ -172,31 +254,52 @@ pub fn is_valid(py: Python<'_>, q: Bound<'_, PyAny>, obstacles_json: &str, avata
 }
 
 /// Per-run rows, start, goal and obstacles (JSON) of [`planner_benchmark`].
-type BenchmarkOut<'py> = (Bound<'py, PyList>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, String);
+type BenchmarkOut<'py> = (
+    Bound<'py, PyList>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    String,
+);
 
 /// The planner benchmark (the study's Table 2 layout): `runs` seeded queries of `method` on the
 /// fixed benchmark scene; returns (list of per-run dicts without paths, start (14,), goal (14,), obstacles_json).
 #[pyfunction]
 #[pyo3(signature = (runs, method_name, max_iterations=2000, step_size=0.04))]
-pub fn planner_benchmark<'py>(py: Python<'py>, runs: usize, method_name: &str, max_iterations: usize, step_size: f64) -> PyResult<BenchmarkOut<'py>> {
+pub fn planner_benchmark<'py>(
+    py: Python<'py>,
+    runs: usize,
+    method_name: &str,
+    max_iterations: usize,
+    step_size: f64,
+) -> PyResult<BenchmarkOut<'py>> {
     let method = method(py, method_name)?;
-    let options = PlannerOptions { max_iterations, step_size, ..PlannerOptions::default() };
+    let options = PlannerOptions {
+        max_iterations,
+        step_size,
+        ..PlannerOptions::default()
+    };
     options.validate().map_err(|e| errors::to_py(py, e))?;
-    let (results, start, goal, obstacles) = errors::detach_guarded(py, move || -> env_core::Result<_> {
-        let (mut scene, start, goal, obstacles) = benchmark_query()?;
-        let mut out = Vec::with_capacity(runs);
-        for seed in 0..runs as u64 {
-            let mut r = plan_dual_arm(&mut scene, method, &start, &goal, &options, seed)?;
-            r.path.clear();
-            out.push(r);
-        }
-        Ok((out, start, goal, obstacles))
-    })?
-    .map_err(|e| errors::to_py(py, e))?;
+    let (results, start, goal, obstacles) =
+        errors::detach_guarded(py, move || -> env_core::Result<_> {
+            let (mut scene, start, goal, obstacles) = benchmark_query()?;
+            let mut out = Vec::with_capacity(runs);
+            for seed in 0..runs as u64 {
+                let mut r = plan_dual_arm(&mut scene, method, &start, &goal, &options, seed)?;
+                r.path.clear();
+                out.push(r);
+            }
+            Ok((out, start, goal, obstacles))
+        })?
+        .map_err(|e| errors::to_py(py, e))?;
     let list = PyList::empty(py);
     for r in &results {
         list.append(plan_dict(py, r)?)?;
     }
     let obstacles = serde_json::to_string(&obstacles).expect("obstacles serialise");
-    Ok((list, PyArray1::from_slice(py, &start), PyArray1::from_slice(py, &goal), obstacles))
+    Ok((
+        list,
+        PyArray1::from_slice(py, &start),
+        PyArray1::from_slice(py, &goal),
+        obstacles,
+    ))
 }

@@ -148,24 +148,45 @@ impl Gen3 {
         seed: u64,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, bool)> {
         let flat = convert::matrix::<4, 4>(py, "target", &target)?;
-        let r = nalgebra::Matrix3::new(flat[0][0], flat[0][1], flat[0][2], flat[1][0], flat[1][1], flat[1][2], flat[2][0], flat[2][1], flat[2][2]);
-        if (r.transpose() * r - nalgebra::Matrix3::identity()).abs().max() > 1e-6 || r.determinant() < 0.0 {
-            return Err(errors::to_py(py, env_core::Error::InvalidOption {
-                name: "target".into(),
-                value: "a 4x4 matrix whose upper-left 3x3 block is not a rotation".into(),
-                allowed: "a homogeneous transform (orthonormal rotation, det +1)".into(),
-            }));
+        let r = nalgebra::Matrix3::new(
+            flat[0][0], flat[0][1], flat[0][2], flat[1][0], flat[1][1], flat[1][2], flat[2][0],
+            flat[2][1], flat[2][2],
+        );
+        if (r.transpose() * r - nalgebra::Matrix3::identity())
+            .abs()
+            .max()
+            > 1e-6
+            || r.determinant() < 0.0
+        {
+            return Err(errors::to_py(
+                py,
+                env_core::Error::InvalidOption {
+                    name: "target".into(),
+                    value: "a 4x4 matrix whose upper-left 3x3 block is not a rotation".into(),
+                    allowed: "a homogeneous transform (orthonormal rotation, det +1)".into(),
+                },
+            ));
         }
-        let seed_q = convert::vector_or::<NQ>(py, "q_seed", q_seed.as_ref(), env_core::ik::GEN3_HOME)?;
+        let seed_q =
+            convert::vector_or::<NQ>(py, "q_seed", q_seed.as_ref(), env_core::ik::GEN3_HOME)?;
         let target = nalgebra::Isometry3::from_parts(
             nalgebra::Translation3::new(flat[0][3], flat[1][3], flat[2][3]),
-            nalgebra::UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(r)),
+            nalgebra::UnitQuaternion::from_rotation_matrix(
+                &nalgebra::Rotation3::from_matrix_unchecked(r),
+            ),
         );
         let result = self.run(py, move |m, _| {
             use rand::SeedableRng;
             let mut ws = env_core::ik::IkWorkspace::new(m);
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-            env_core::ik::solve_ik(m, &mut ws, &target, &seed_q, &env_core::ik::IkOptions::default(), &mut rng)
+            env_core::ik::solve_ik(
+                m,
+                &mut ws,
+                &target,
+                &seed_q,
+                &env_core::ik::IkOptions::default(),
+                &mut rng,
+            )
         })?;
         Ok((convert::array1(py, &result.q), result.success))
     }

@@ -29,7 +29,10 @@ def _demo(args: argparse.Namespace) -> int:
 
     metrics = demo.run_demo(args.seed, Path(args.out), video=not args.no_video)
     demo.print_summary(metrics)
-    print(f"wrote {args.out}/metrics.json, tracing.png, joints.png" + ("" if args.no_video else ", episode.mp4, still.png"))
+    print(
+        f"wrote {args.out}/metrics.json, tracing.png, joints.png"
+        + ("" if args.no_video else ", episode.mp4, still.png")
+    )
     return 0 if metrics["success"] else 1
 
 
@@ -94,7 +97,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     env.add_arguments(envb)
     envb.set_defaults(func=_bench_env)
-    pl = benches.add_parser("planners", help="the study's Table 2: three planners on the dual-arm benchmark scene")
+    pl = benches.add_parser(
+        "planners", help="the study's Table 2: three planners on the dual-arm benchmark scene"
+    )
     pl.add_argument("--runs", type=int, default=100, help="seeded runs per method (default 100)")
     pl.add_argument("--max-iterations", type=int, default=2000)
     pl.add_argument("--json", help="write the table as JSON")

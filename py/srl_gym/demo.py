@@ -24,11 +24,17 @@ CAMERA = {"target": [-0.4, 0.0, 0.85], "distance": 3.1, "azimuth": -50.0, "eleva
 STAGES = ["squat", "grasp", "stand", "raise", "exchange", "carry", "secure", "install"]
 
 
-def run_demo(seed: int, out: Path, video: bool = True, fps: int = 25, width: int = 480, height: int = 480) -> dict[str, Any]:
+def run_demo(
+    seed: int, out: Path, video: bool = True, fps: int = 25, width: int = 480, height: int = 480
+) -> dict[str, Any]:
     """Runs one expert episode of Assembly-v0 and writes the artefacts; returns the metrics."""
     out.mkdir(parents=True, exist_ok=True)
     env = gym.make(
-        "srl_gym/Assembly-v0", render_mode="rgb_array" if video else None, width=width, height=height, camera=CAMERA
+        "srl_gym/Assembly-v0",
+        render_mode="rgb_array" if video else None,
+        width=width,
+        height=height,
+        camera=CAMERA,
     )
     base = env.unwrapped
     layout = base.observation_layout
@@ -44,7 +50,7 @@ def run_demo(seed: int, out: Path, video: bool = True, fps: int = 25, width: int
     while not done:
         action, _ = policy.predict(obs)
         target = policy.experts[0].targets[0].copy()
-        obs, reward, terminated, truncated, info = env.step(action)
+        obs, _, terminated, truncated, info = env.step(action)
         done = terminated or truncated
         step += 1
         hands = obs[slice(*layout["avatar/hand_pos"])].reshape(2, 3)
@@ -87,7 +93,10 @@ def _metrics(base: Any, info: dict, log: dict, policy: ExpertPolicy, wall: float
     for k, name in enumerate(STAGES, start=1):
         sel = t[stage == k]
         if sel.size:
-            stage_times[name] = {"start_s": round(float(sel[0] - base.dt), 3), "end_s": round(float(sel[-1]), 3)}
+            stage_times[name] = {
+                "start_s": round(float(sel[0] - base.dt), 3),
+                "end_s": round(float(sel[-1]), 3),
+            }
     tracing = stage >= 3
     tracing &= stage <= 6
     err = np.asarray(log["track"])[tracing]
@@ -101,7 +110,7 @@ def _metrics(base: Any, info: dict, log: dict, policy: ExpertPolicy, wall: float
         "failure": info.get("failure"),
         "simulated_time_s": round(float(t[-1]), 3),
         "wall_time_s": round(wall, 3),
-        "steps": int(len(t)),
+        "steps": len(t),
         "stage_times": stage_times,
         "tracing_max_yz_error_m": float(err.max()) if err.size else None,
         "tracing_mean_yz_error_m": float(err.mean()) if err.size else None,
@@ -125,7 +134,7 @@ def _plots(out: Path, log: dict) -> None:
     tool = np.asarray(log["tool"])
     hand = np.asarray(log["hand"])
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-    for ax, k, name in zip(axes[:2], (1, 2), ("y", "z")):
+    for ax, k, name in zip(axes[:2], (1, 2), ("y", "z"), strict=True):
         ax.plot(t[sel], hand[sel, k], label=f"carrying hand {name}", lw=2)
         ax.plot(t[sel], tool[sel, k], "--", label=f"main gripper {name}", lw=1.5)
         ax.set_ylabel(f"{name} (m)")
@@ -167,7 +176,9 @@ def _video(out: Path, frames: list[np.ndarray], fps: int) -> None:
     except Exception:  # pyav absent: imageio-ffmpeg
         import imageio
 
-        with imageio.get_writer(out / "episode.mp4", fps=fps, codec="libx264", quality=7, macro_block_size=16) as w:
+        with imageio.get_writer(
+            out / "episode.mp4", fps=fps, codec="libx264", quality=7, macro_block_size=16
+        ) as w:
             for f in frames:
                 w.append_data(f)
 
@@ -178,11 +189,17 @@ def print_summary(metrics: dict[str, Any]) -> None:
         ("success", metrics["success"]),
         ("simulated time", f"{metrics['simulated_time_s']:.1f} s"),
         ("wall time", f"{metrics['wall_time_s']:.2f} s"),
-        ("largest y–z tracing error", f"{1000 * (metrics['tracing_max_yz_error_m'] or float('nan')):.1f} mm (study: 92 mm)"),
+        (
+            "largest y–z tracing error",
+            f"{1000 * (metrics['tracing_max_yz_error_m'] or float('nan')):.1f} mm (study: 92 mm)",
+        ),
         ("mean y–z tracing error", f"{1000 * (metrics['tracing_mean_yz_error_m'] or float('nan')):.1f} mm"),
         ("min human–robot distance", f"{1000 * metrics['min_human_distance_m']:.0f} mm"),
         ("robot–human contacts", metrics["robot_human_contacts"]),
-        ("plans (time ms / nodes)", ", ".join(f"{1000 * p['time_s']:.1f}/{p['nodes']}" for p in metrics["plans"])),
+        (
+            "plans (time ms / nodes)",
+            ", ".join(f"{1000 * p['time_s']:.1f}/{p['nodes']}" for p in metrics["plans"]),
+        ),
     ]
     for name, s in metrics["stage_times"].items():
         rows.append((f"stage {name}", f"{s['start_s']:.2f} – {s['end_s']:.2f} s"))

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import json
 import time
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -14,7 +15,9 @@ import numpy as np
 from .expert import ExpertPolicy
 
 
-def _policy(name: str, env: gym.Env, seed: int) -> tuple[Callable[[np.ndarray], np.ndarray], Callable[[], None]]:
+def _policy(
+    name: str, env: gym.Env, seed: int
+) -> tuple[Callable[[np.ndarray], np.ndarray], Callable[[], None]]:
     if name == "expert":
         p = ExpertPolicy(env, seed=seed)
         return (lambda o: p.predict(o)[0]), p.reset
@@ -29,15 +32,18 @@ def _policy(name: str, env: gym.Env, seed: int) -> tuple[Callable[[np.ndarray], 
         try:
             model = cls.load(name, device="cpu")
             break
-        except Exception:  # noqa: BLE001 - try the next algorithm
+        except Exception:
             model = None
     if model is None:
-        raise ValueError(f"policy must be 'expert', 'random', 'zero' or a saved PPO/SAC model file; could not load {name!r}")
+        raise ValueError(
+            "policy must be 'expert', 'random', 'zero' or a saved PPO/SAC model file; "
+            f"could not load {name!r}"
+        )
     return (lambda o: model.predict(o, deterministic=True)[0]), (lambda: None)
 
 
 def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwargs: Any) -> dict[str, Any]:
-    """Runs ``episodes`` episodes with seeds ``seed .. seed + episodes − 1``; returns per-episode rows and a summary."""
+    """Runs ``episodes`` episodes, seeds ``seed .. seed + episodes − 1``; per-episode rows and a summary."""
     env = gym.make(env_id, **env_kwargs)
     act, reset = _policy(policy, env, seed)
     rows = []
@@ -60,7 +66,9 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
                 "failure": info.get("failure"),
                 "return": ret,
                 "length": steps,
-                "max_tracking_error_yz_m": float(m["max_tracking_error_yz"]) if m.get("tracking_samples") else float("nan"),
+                "max_tracking_error_yz_m": float(m["max_tracking_error_yz"])
+                if m.get("tracking_samples")
+                else float("nan"),
                 "robot_human_contacts": int(cost),
                 "min_human_distance_m": float(m.get("min_human_distance", float("nan"))),
                 "wall_s": time.perf_counter() - t0,
@@ -81,7 +89,9 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
         "median_max_tracking_error_yz_m": float(np.nanmedian(track)) if np.isfinite(track).any() else None,
         "robot_human_contacts": int(arr("robot_human_contacts").sum()),
         "wall_s_per_episode_median": float(np.median(arr("wall_s"))),
-        "failures": {f: sum(1 for r in rows if r["failure"] == f) for f in {r["failure"] for r in rows if r["failure"]}},
+        "failures": {
+            f: sum(1 for r in rows if r["failure"] == f) for f in {r["failure"] for r in rows if r["failure"]}
+        },
     }
     return {"summary": summary, "episodes": rows}
 
@@ -95,7 +105,10 @@ def print_table(result: dict[str, Any]) -> None:
     print(f"  return                  {s['return_mean']:.1f} ± {s['return_std']:.1f}")
     print(f"  episode length          {s['length_mean']:.0f} steps")
     if track is not None:
-        print(f"  largest y–z error       {1000 * track:.1f} mm (median over episodes {1000 * s['median_max_tracking_error_yz_m']:.1f} mm; study 92 mm)")
+        print(
+            f"  largest y–z error       {1000 * track:.1f} mm (median over episodes "
+            f"{1000 * s['median_max_tracking_error_yz_m']:.1f} mm; study 92 mm)"
+        )
     print(f"  robot–human contacts    {s['robot_human_contacts']}")
     print(f"  wall time per episode   {s['wall_s_per_episode_median']:.3f} s (median)")
     if s["failures"]:

@@ -39,7 +39,9 @@ class ExpertPolicy:
     """
 
     def __init__(self, env: Any, seed: int = 0, method: str = "gd_rrt_connect") -> None:
-        self._experts = [_core.Expert(task, cfg, seed + i, method) for i, (task, cfg) in enumerate(_spec(env))]
+        self._experts = [
+            _core.Expert(task, cfg, seed + i, method) for i, (task, cfg) in enumerate(_spec(env))
+        ]
 
     @property
     def experts(self) -> list[Any]:
@@ -58,15 +60,21 @@ class ExpertPolicy:
         episode_start: np.ndarray | None = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, Any]:
-        """Actions for one observation ``(obs,)`` or a batch ``(n, obs)``; resets experts at ``episode_start``."""
+        """Actions for one observation ``(obs,)`` or a batch ``(n, obs)``; resets at ``episode_start``."""
         obs = np.asarray(observation, dtype=np.float32)
         single = obs.ndim == 1
         batch = obs[None] if single else obs
         if batch.shape[0] != len(self._experts):
-            raise ValueError(f"observation batch has {batch.shape[0]} rows, the policy drives {len(self._experts)} env(s)")
-        starts = np.zeros(len(self._experts), dtype=bool) if episode_start is None else np.asarray(episode_start, dtype=bool).reshape(-1)
+            raise ValueError(
+                f"observation batch has {batch.shape[0]} rows, the policy drives {len(self._experts)} env(s)"
+            )
+        starts = (
+            np.zeros(len(self._experts), dtype=bool)
+            if episode_start is None
+            else np.asarray(episode_start, dtype=bool).reshape(-1)
+        )
         actions = np.empty((batch.shape[0], 16), dtype=np.float32)
-        for i, (expert, o) in enumerate(zip(self._experts, batch)):
+        for i, (expert, o) in enumerate(zip(self._experts, batch, strict=True)):
             if starts[i]:
                 expert.reset()
             actions[i] = expert.act(np.ascontiguousarray(o))

@@ -16,8 +16,9 @@ Obstacles are dicts::
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -25,7 +26,11 @@ from . import _core
 
 METHODS = ("gd_rrt_connect", "rrt_connect", "hybrid_rrt")
 AVATARS = ("standing", "squatting")
-_OBSTACLE_KEYS = {"box": {"center", "half_extents"}, "sphere": {"center", "radius"}, "capsule": {"a", "b", "radius"}}
+_OBSTACLE_KEYS = {
+    "box": {"center", "half_extents"},
+    "sphere": {"center", "radius"},
+    "capsule": {"a", "b", "radius"},
+}
 
 
 @dataclass(frozen=True)
@@ -47,14 +52,18 @@ def _obstacles_json(obstacles: Sequence[dict[str, Any]] | None) -> str:
     out = []
     for i, o in enumerate(obstacles or []):
         if not isinstance(o, dict) or o.get("type") not in _OBSTACLE_KEYS:
-            raise ValueError(f"obstacles[{i}] must be a dict with 'type' in {sorted(_OBSTACLE_KEYS)}, got {o!r}")
+            raise ValueError(
+                f"obstacles[{i}] must be a dict with 'type' in {sorted(_OBSTACLE_KEYS)}, got {o!r}"
+            )
         keys = set(o) - {"type"}
         want = _OBSTACLE_KEYS[o["type"]]
         if keys != want:
             raise ValueError(f"obstacles[{i}] ({o['type']}) needs keys {sorted(want)}, got {sorted(keys)}")
         item: dict[str, Any] = {"type": o["type"]}
         for k in want:
-            item[k] = float(o[k]) if k == "radius" else [float(v) for v in np.asarray(o[k], dtype=float).reshape(3)]
+            item[k] = (
+                float(o[k]) if k == "radius" else [float(v) for v in np.asarray(o[k], dtype=float).reshape(3)]
+            )
         out.append(item)
     return json.dumps(out)
 
@@ -77,11 +86,22 @@ def plan(
     """Plans both arms from ``start`` (14,) to ``goal`` (14,); see the module docs."""
     _check("method", method, METHODS)
     _check("avatar", avatar, AVATARS)
-    r = _core.plan(start, goal, _obstacles_json(obstacles), method, int(seed), int(max_iterations), float(step_size), avatar)
+    r = _core.plan(
+        start,
+        goal,
+        _obstacles_json(obstacles),
+        method,
+        int(seed),
+        int(max_iterations),
+        float(step_size),
+        avatar,
+    )
     return PlanResult(**r)
 
 
-def is_valid(q: Sequence[float], obstacles: Sequence[dict[str, Any]] | None = None, avatar: str = "standing") -> bool:
+def is_valid(
+    q: Sequence[float], obstacles: Sequence[dict[str, Any]] | None = None, avatar: str = "standing"
+) -> bool:
     """The planner's own validity check of a dual-arm configuration ``q`` (14,), limits included."""
     _check("avatar", avatar, AVATARS)
     return bool(_core.is_valid(q, _obstacles_json(obstacles), avatar))

@@ -148,8 +148,9 @@ class BatchDriver:
             [_STAGE_NAMES[s] if v else None for s, v in zip(raw["stage"], valid, strict=False)], dtype=object
         )
         out["_stage_name"] = valid
-        out["reward_terms"] = {k: v for name, arr in raw["reward_terms"].items() for k, v in
-                               ((name, arr), ("_" + name, valid))}
+        out["reward_terms"] = {
+            k: v for name, arr in raw["reward_terms"].items() for k, v in ((name, arr), ("_" + name, valid))
+        }
         out["_reward_terms"] = valid
         for key in ("failure", "error"):
             present = np.array([x is not None for x in raw[key]], dtype=bool) & valid
@@ -161,8 +162,16 @@ class BatchDriver:
         return out
 
 
-_STAGE_NAMES = {1: "squat", 2: "grasp", 3: "stand", 4: "raise", 5: "exchange", 6: "carry", 7: "secure",
-                8: "install"}
+_STAGE_NAMES = {
+    1: "squat",
+    2: "grasp",
+    3: "stand",
+    4: "raise",
+    5: "exchange",
+    6: "carry",
+    7: "secure",
+    8: "install",
+}
 
 
 def _select(infos: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
@@ -178,7 +187,7 @@ def _select(infos: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
     return out
 
 
-def _spec_of(driver: "BatchDriver") -> list[tuple[str, str]]:
+def _spec_of(driver: BatchDriver) -> list[tuple[str, str]]:
     return [(driver.task, driver.overrides_json)] * driver.num_envs
 
 
@@ -218,8 +227,11 @@ class SrlVectorEnv(VectorEnv):
         camera: dict[str, Any] | None = None,
         **config: Any,
     ) -> None:
-        check_kwargs(config, CONFIG_KWARGS + VECTOR_KWARGS + ("render_mode", "width", "height", "camera"),
-                     type(self).__name__)
+        check_kwargs(
+            config,
+            CONFIG_KWARGS + VECTOR_KWARGS + ("render_mode", "width", "height", "camera"),
+            type(self).__name__,
+        )
         check_render_args(render_mode, width, height, camera)
         if render_mode == "human":
             raise ValueError("the vector env renders 'rgb_array' frames only (one per env)")

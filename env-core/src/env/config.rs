@@ -31,7 +31,11 @@ impl ControlMode {
             "torque" => Ok(Self::Torque),
             "joint_delta" => Ok(Self::JointDelta),
             "joint_position" => Ok(Self::JointPosition),
-            _ => Err(Error::InvalidOption { name: "control_mode".into(), value: format!("{s:?}"), allowed: Self::NAMES.into() }),
+            _ => Err(Error::InvalidOption {
+                name: "control_mode".into(),
+                value: format!("{s:?}"),
+                allowed: Self::NAMES.into(),
+            }),
         }
     }
     /// The mode's name.
@@ -97,7 +101,16 @@ pub struct RewardWeights {
 
 impl Default for RewardWeights {
     fn default() -> Self {
-        Self { progress: 10.0, tracking: 5.0, tilt: 0.5, effort: 0.01, contact: 1.0, stage: 5.0, success: 50.0, drop: 20.0 }
+        Self {
+            progress: 10.0,
+            tracking: 5.0,
+            tilt: 0.5,
+            effort: 0.01,
+            contact: 1.0,
+            stage: 5.0,
+            success: 50.0,
+            drop: 20.0,
+        }
     }
 }
 
@@ -167,10 +180,18 @@ impl EnvConfig {
     /// Checks every field, naming the first invalid one and its allowed range.
     pub fn validate(&self) -> Result<()> {
         let bad = |name: &str, value: String, allowed: &str| {
-            Err(Error::InvalidOption { name: name.into(), value, allowed: allowed.into() })
+            Err(Error::InvalidOption {
+                name: name.into(),
+                value,
+                allowed: allowed.into(),
+            })
         };
         if self.frame_skip == 0 || self.frame_skip > 1000 {
-            return bad("frame_skip", self.frame_skip.to_string(), "an integer in 1..=1000");
+            return bad(
+                "frame_skip",
+                self.frame_skip.to_string(),
+                "an integer in 1..=1000",
+            );
         }
         if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 0.01) {
             return bad("dt", self.dt.to_string(), "a time step in (0, 0.01] s");
@@ -178,37 +199,85 @@ impl EnvConfig {
         if self.max_episode_steps == 0 {
             return bad("max_episode_steps", "0".into(), "an integer >= 1");
         }
-        if !(self.max_joint_delta.is_finite() && self.max_joint_delta > 0.0 && self.max_joint_delta <= 0.5) {
-            return bad("max_joint_delta", self.max_joint_delta.to_string(), "(0, 0.5] rad");
+        if !(self.max_joint_delta.is_finite()
+            && self.max_joint_delta > 0.0
+            && self.max_joint_delta <= 0.5)
+        {
+            return bad(
+                "max_joint_delta",
+                self.max_joint_delta.to_string(),
+                "(0, 0.5] rad",
+            );
         }
-        for (name, v) in [("torque_limit", &self.torque_limit), ("armature", &self.armature), ("joint_damping", &self.joint_damping)] {
-            if v.iter().any(|x| !x.is_finite() || *x < 0.0) || (name == "torque_limit" && v.iter().any(|x| *x <= 0.0)) {
-                return bad(name, format!("{v:?}"), "7 finite values >= 0 (torque limits > 0)");
+        for (name, v) in [
+            ("torque_limit", &self.torque_limit),
+            ("armature", &self.armature),
+            ("joint_damping", &self.joint_damping),
+        ] {
+            if v.iter().any(|x| !x.is_finite() || *x < 0.0)
+                || (name == "torque_limit" && v.iter().any(|x| *x <= 0.0))
+            {
+                return bad(
+                    name,
+                    format!("{v:?}"),
+                    "7 finite values >= 0 (torque limits > 0)",
+                );
             }
         }
         if !(self.gripper_time_constant.is_finite() && self.gripper_time_constant > 0.0) {
-            return bad("gripper_time_constant", self.gripper_time_constant.to_string(), "> 0 s");
+            return bad(
+                "gripper_time_constant",
+                self.gripper_time_constant.to_string(),
+                "> 0 s",
+            );
         }
         if !(self.contact_margin.is_finite() && self.contact_margin >= 0.0) {
             return bad("contact_margin", self.contact_margin.to_string(), ">= 0 m");
         }
         let r = &self.randomization;
         if !(0.0..=0.5).contains(&r.duration_spread) {
-            return bad("randomization.duration_spread", r.duration_spread.to_string(), "[0, 0.5]");
+            return bad(
+                "randomization.duration_spread",
+                r.duration_spread.to_string(),
+                "[0, 0.5]",
+            );
         }
-        if !(r.squat_depth[0] <= r.squat_depth[1] && r.squat_depth[0] >= 0.55 && r.squat_depth[1] <= 0.72) {
-            return bad("randomization.squat_depth", format!("{:?}", r.squat_depth), "[min, max] within [0.55, 0.72] m");
+        if !(r.squat_depth[0] <= r.squat_depth[1]
+            && r.squat_depth[0] >= 0.55
+            && r.squat_depth[1] <= 0.72)
+        {
+            return bad(
+                "randomization.squat_depth",
+                format!("{:?}", r.squat_depth),
+                "[min, max] within [0.55, 0.72] m",
+            );
         }
         if !(r.tube_offset.iter().all(|v| (0.0..=0.05).contains(v))) {
-            return bad("randomization.tube_offset", format!("{:?}", r.tube_offset), "two values in [0, 0.05] m");
+            return bad(
+                "randomization.tube_offset",
+                format!("{:?}", r.tube_offset),
+                "two values in [0, 0.05] m",
+            );
         }
         if !(0.0..=0.2).contains(&r.hand_path_spread) {
-            return bad("randomization.hand_path_spread", r.hand_path_spread.to_string(), "[0, 0.2] rad");
+            return bad(
+                "randomization.hand_path_spread",
+                r.hand_path_spread.to_string(),
+                "[0, 0.2] rad",
+            );
         }
         if !(0.0..=0.02).contains(&r.tremor) {
-            return bad("randomization.tremor", r.tremor.to_string(), "[0, 0.02] rad");
+            return bad(
+                "randomization.tremor",
+                r.tremor.to_string(),
+                "[0, 0.02] rad",
+            );
         }
-        self.tube.validate().map_err(|e| Error::InvalidOption { name: "tube".into(), value: e, allowed: "positive sizes and mass".into() })?;
+        self.tube.validate().map_err(|e| Error::InvalidOption {
+            name: "tube".into(),
+            value: e,
+            allowed: "positive sizes and mass".into(),
+        })?;
         Ok(())
     }
 }
@@ -217,7 +286,11 @@ fn merge(path: &str, base: &mut serde_json::Value, over: &serde_json::Value) -> 
     match (base, over) {
         (serde_json::Value::Object(b), serde_json::Value::Object(o)) => {
             for (k, v) in o {
-                let name = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+                let name = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
                 match b.get_mut(k) {
                     Some(slot) if slot.is_object() && v.is_object() => merge(&name, slot, v)?,
                     Some(slot) => *slot = v.clone(),
@@ -249,8 +322,12 @@ impl EnvConfig {
     /// [`Error::InvalidOption`] naming the field for unknown fields, wrongly typed values or values that
     /// fail [`EnvConfig::validate`].
     pub fn from_overrides(task: TaskVariant, overrides: &str) -> Result<Self> {
-        let over: serde_json::Value = serde_json::from_str(overrides)
-            .map_err(|e| Error::InvalidOption { name: "overrides".into(), value: e.to_string(), allowed: "a JSON object".into() })?;
+        let over: serde_json::Value =
+            serde_json::from_str(overrides).map_err(|e| Error::InvalidOption {
+                name: "overrides".into(),
+                value: e.to_string(),
+                allowed: "a JSON object".into(),
+            })?;
         let mut base = serde_json::to_value(Self::for_task(task)).expect("config serialises");
         merge("", &mut base, &over)?;
         let config: Self = serde_json::from_value(base).map_err(|e| Error::InvalidOption {

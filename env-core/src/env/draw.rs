@@ -20,7 +20,10 @@ const TUBE: Rgb = [190, 195, 200];
 const GOAL: Rgb = [230, 60, 50];
 
 fn segment(pose: &Isometry3<f64>, half_length: f64) -> (Point3<f64>, Point3<f64>) {
-    (pose * Point3::new(0.0, 0.0, -half_length), pose * Point3::new(0.0, 0.0, half_length))
+    (
+        pose * Point3::new(0.0, 0.0, -half_length),
+        pose * Point3::new(0.0, 0.0, half_length),
+    )
 }
 
 /// Fills `scene` with the world as it is in `state` (cleared first; allocation-free once warm).
@@ -34,12 +37,21 @@ pub fn draw_scene(world: &World, state: &SimState, config: &EnvConfig, scene: &m
         let pose = state.avatar.world_from_geom[gi];
         let color = if g.role == GeomRole::Bag { BAG } else { SKIN };
         let shape = match g.shape {
-            GeomShape::Capsule { radius, half_length } => {
+            GeomShape::Capsule {
+                radius,
+                half_length,
+            } => {
                 let (a, b) = segment(&pose, half_length);
                 Shape::Capsule { a, b, radius }
             }
-            GeomShape::Sphere { radius } => Shape::Sphere { center: Point3::from(pose.translation.vector), radius },
-            GeomShape::Box { half_extents } => Shape::Box { pose, half_extents: Vector3::from(half_extents) },
+            GeomShape::Sphere { radius } => Shape::Sphere {
+                center: Point3::from(pose.translation.vector),
+                radius,
+            },
+            GeomShape::Box { half_extents } => Shape::Box {
+                pose,
+                half_extents: Vector3::from(half_extents),
+            },
         };
         scene.add(shape, color);
     }
@@ -55,20 +67,41 @@ pub fn draw_scene(world: &World, state: &SimState, config: &EnvConfig, scene: &m
             let b = base * Point3::from(p + r * c.b);
             scene.capsule(a, b, c.radius, if k == last { GRIPPER } else { ARM[arm] });
         }
-        let holder = if arm == 0 { Holder::MainGripper } else { Holder::SecondaryGripper };
-        let width = finger_width(state.gripper[arm], state.grasps.holds(holder), config.tube.radius);
+        let holder = if arm == 0 {
+            Holder::MainGripper
+        } else {
+            Holder::SecondaryGripper
+        };
+        let width = finger_width(
+            state.gripper[arm],
+            state.grasps.holds(holder),
+            config.tube.radius,
+        );
         let tool = base * data.base_from_tool;
         for sign in [1.0, -1.0] {
             let y = sign * 0.5 * width;
-            scene.capsule(tool * Point3::new(0.0, y, FINGER_Z[0]), tool * Point3::new(0.0, y, FINGER_Z[1]), FINGER_RADIUS, GRIPPER);
+            scene.capsule(
+                tool * Point3::new(0.0, y, FINGER_Z[0]),
+                tool * Point3::new(0.0, y, FINGER_Z[1]),
+                FINGER_RADIUS,
+                GRIPPER,
+            );
         }
     }
     // The tube.
     let half = 0.5 * config.tube.length;
-    scene.cylinder(state.tube.axis_point(-half), state.tube.axis_point(half), config.tube.radius, TUBE);
+    scene.cylinder(
+        state.tube.axis_point(-half),
+        state.tube.axis_point(half),
+        config.tube.radius,
+        TUBE,
+    );
     // Sub-goal markers of the active arm.
     let goals = sub_goals(world, state, config);
-    for (active, p) in [(goals.active[0], goals.main), (goals.active[1], goals.secondary)] {
+    for (active, p) in [
+        (goals.active[0], goals.main),
+        (goals.active[1], goals.secondary),
+    ] {
         if active {
             scene.sphere(p, 0.012, GOAL);
         }

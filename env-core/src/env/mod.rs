@@ -94,7 +94,14 @@ impl Env {
         let world = reset::build_world(&config)?;
         let layout = ObservationLayout::new();
         let obs = vec![0.0; layout.size];
-        Ok(Self { config, world, state: None, layout, obs, truncated: false })
+        Ok(Self {
+            config,
+            world,
+            state: None,
+            layout,
+            obs,
+            truncated: false,
+        })
     }
 
     /// The configuration.
@@ -130,11 +137,17 @@ impl Env {
         let stage = match options.stage {
             None => self.config.task.first_stage(),
             Some(n) => {
-                let s = Stage::from_number(n).filter(|s| *s >= self.config.task.first_stage() && *s <= self.config.task.last_stage());
+                let s = Stage::from_number(n).filter(|s| {
+                    *s >= self.config.task.first_stage() && *s <= self.config.task.last_stage()
+                });
                 s.ok_or_else(|| Error::InvalidOption {
                     name: "stage".into(),
                     value: n.to_string(),
-                    allowed: format!("{}..={}", self.config.task.first_stage().number(), self.config.task.last_stage().number()),
+                    allowed: format!(
+                        "{}..={}",
+                        self.config.task.first_stage().number(),
+                        self.config.task.last_stage().number()
+                    ),
                 })?
             }
         };
@@ -157,16 +170,25 @@ impl Env {
     /// [`Error::InvalidCall`] before `reset` or after the episode ended.
     pub fn step(&mut self, action: &[f32]) -> Result<StepResult> {
         if action.len() != ACTION_SIZE {
-            return Err(Error::WrongLength { name: "action", got: action.len(), expected: ACTION_SIZE });
+            return Err(Error::WrongLength {
+                name: "action",
+                got: action.len(),
+                expected: ACTION_SIZE,
+            });
         }
         if let Some(index) = action.iter().position(|a| !a.is_finite()) {
-            return Err(Error::NonFinite { name: "action", index });
+            return Err(Error::NonFinite {
+                name: "action",
+                index,
+            });
         }
         let Some(state) = self.state.as_mut() else {
             return Err(Error::InvalidCall("step() called before reset()".into()));
         };
         if state.status.done {
-            return Err(Error::InvalidCall("step() called after the episode ended; call reset()".into()));
+            return Err(Error::InvalidCall(
+                "step() called after the episode ended; call reset()".into(),
+            ));
         }
         let config = &self.config;
         let world = &mut self.world;
@@ -204,7 +226,10 @@ impl Env {
                 failure = Some("tube_dropped".into());
             } else if state.stage >= Stage::Stand && !state.grasps.holds(Holder::MainGripper) {
                 failure = Some("main_grasp_lost".into());
-            } else if state.stage == Stage::Install && state.script.phase >= 1 && !state.grasps.holds(Holder::SecondaryGripper) {
+            } else if state.stage == Stage::Install
+                && state.script.phase >= 1
+                && !state.grasps.holds(Holder::SecondaryGripper)
+            {
                 failure = Some("secondary_grasp_lost".into());
             }
         }
@@ -227,7 +252,15 @@ impl Env {
         }
         // 5. Reward.
         let goals = sub_goals(world, state, config);
-        let terms = reward::compute(world, state, config, &goals, completed, tracking, failure.as_deref());
+        let terms = reward::compute(
+            world,
+            state,
+            config,
+            &goals,
+            completed,
+            tracking,
+            failure.as_deref(),
+        );
         self.truncated = truncated;
         let mut grasp_forces = [[0.0; 3]; 4];
         for h in Holder::ALL {
@@ -247,7 +280,12 @@ impl Env {
             error: state.status.error.clone(),
         };
         self.refresh_observation();
-        Ok(StepResult { reward: terms.total(), terminated, truncated, info })
+        Ok(StepResult {
+            reward: terms.total(),
+            terminated,
+            truncated,
+            info,
+        })
     }
 
     fn refresh_observation(&mut self) {
@@ -263,7 +301,10 @@ impl Env {
     /// # Errors
     /// [`Error::InvalidCall`] before `reset`.
     pub fn get_state(&self) -> Result<String> {
-        let state = self.state.as_ref().ok_or_else(|| Error::InvalidCall("get_state() called before reset()".into()))?;
+        let state = self
+            .state
+            .as_ref()
+            .ok_or_else(|| Error::InvalidCall("get_state() called before reset()".into()))?;
         serde_json::to_string(state).map_err(|e| Error::InvalidState(e.to_string()))
     }
 
@@ -272,13 +313,20 @@ impl Env {
     /// # Errors
     /// [`Error::InvalidState`] if the JSON does not parse or does not fit the model; nothing changes then.
     pub fn set_state(&mut self, json: &str) -> Result<()> {
-        let state: SimState = serde_json::from_str(json).map_err(|e| Error::InvalidState(e.to_string()))?;
-        if state.avatar.world_from_geom.len() != self.world.avatar.geoms.len() || state.pid.iter().any(|p| p.n_joints() != NQ) {
-            return Err(Error::InvalidState("state does not match this environment's model".into()));
+        let state: SimState =
+            serde_json::from_str(json).map_err(|e| Error::InvalidState(e.to_string()))?;
+        if state.avatar.world_from_geom.len() != self.world.avatar.geoms.len()
+            || state.pid.iter().any(|p| p.n_joints() != NQ)
+        {
+            return Err(Error::InvalidState(
+                "state does not match this environment's model".into(),
+            ));
         }
         world::check_state(&state).map_err(Error::InvalidState)?;
         self.world.refresh_kinematics(&state);
-        self.world.human_distance = self.world.refresh_collision(&state, self.config.tube.radius);
+        self.world.human_distance = self
+            .world
+            .refresh_collision(&state, self.config.tube.radius);
         self.state = Some(state);
         self.refresh_observation();
         Ok(())
@@ -339,7 +387,8 @@ pub fn carrying_hand(state: &SimState) -> Holder {
 /// along the tube (1 m for the right hand).
 pub fn tracing_offset(state: &SimState, hand: Holder) -> f64 {
     let hand_arc = state.grasps.slots[hand as usize].map_or(RIGHT_HAND_ARC, |g| g.arc);
-    let main_arc = state.grasps.slots[Holder::MainGripper as usize].map_or(hand_arc - script::MAIN_GRIPPER_OFFSET, |g| g.arc);
+    let main_arc = state.grasps.slots[Holder::MainGripper as usize]
+        .map_or(hand_arc - script::MAIN_GRIPPER_OFFSET, |g| g.arc);
     hand_arc - main_arc
 }
 
@@ -369,16 +418,26 @@ pub fn sub_goals(world: &World, state: &SimState, config: &EnvConfig) -> SubGoal
     let tube = &state.tube;
     let main = if state.grasps.holds(Holder::MainGripper) {
         let hand = carrying_hand(state);
-        tracing_target(&state.avatar.hand(hand_side(hand)), tracing_offset(state, hand))
+        tracing_target(
+            &state.avatar.hand(hand_side(hand)),
+            tracing_offset(state, hand),
+        )
     } else {
         tube.axis_point(RIGHT_HAND_ARC - script::MAIN_GRIPPER_OFFSET)
     };
     let left_arc = state.grasps.slots[Holder::LeftHand as usize].map(|g| g.arc);
-    let secondary = match (state.grasps.slots[Holder::SecondaryGripper as usize], left_arc) {
+    let secondary = match (
+        state.grasps.slots[Holder::SecondaryGripper as usize],
+        left_arc,
+    ) {
         (Some(g), _) => tube.axis_point(g.arc),
         (None, Some(arc)) => tube.axis_point(arc + SECONDARY_GRIPPER_OFFSET),
         (None, None) => tube.axis_point(RIGHT_HAND_ARC + SECONDARY_GRIPPER_OFFSET),
     };
     let _ = (world, Vector3::<f64>::zeros());
-    SubGoals { main, secondary, active: [state.stage <= Stage::Carry, state.stage >= Stage::Secure] }
+    SubGoals {
+        main,
+        secondary,
+        active: [state.stage <= Stage::Carry, state.stage >= Stage::Secure],
+    }
 }

@@ -45,33 +45,102 @@ impl ObservationLayout {
         let mut fields = Vec::new();
         let mut n = 0;
         let mut add = |name: String, len: usize, doc: &'static str| {
-            fields.push(Field { name, start: n, len, doc });
+            fields.push(Field {
+                name,
+                start: n,
+                len,
+                doc,
+            });
             n += len;
         };
         for arm in ["main", "secondary"] {
-            add(format!("{arm}/q_sincos"), 8, "sin, cos of the continuous joints J1, J3, J5, J7 (interleaved)");
+            add(
+                format!("{arm}/q_sincos"),
+                8,
+                "sin, cos of the continuous joints J1, J3, J5, J7 (interleaved)",
+            );
             add(format!("{arm}/q_limited"), 3, "J2, J4, J6 positions (rad)");
             add(format!("{arm}/qd"), NQ, "joint velocities J1..J7 (rad/s)");
-            add(format!("{arm}/gripper"), 1, "gripper state, 0 open .. 1 closed");
-            add(format!("{arm}/tool_pos"), 3, "tool centre point position (world, m)");
-            add(format!("{arm}/tool_rot6"), 6, "tool orientation: rotation-matrix columns x, y (world)");
-            add(format!("{arm}/joint_target"), NQ, "current joint targets of the built-in PID (rad, unwrapped)");
+            add(
+                format!("{arm}/gripper"),
+                1,
+                "gripper state, 0 open .. 1 closed",
+            );
+            add(
+                format!("{arm}/tool_pos"),
+                3,
+                "tool centre point position (world, m)",
+            );
+            add(
+                format!("{arm}/tool_rot6"),
+                6,
+                "tool orientation: rotation-matrix columns x, y (world)",
+            );
+            add(
+                format!("{arm}/joint_target"),
+                NQ,
+                "current joint targets of the built-in PID (rad, unwrapped)",
+            );
         }
-        add("avatar/channels".into(), NUM_CHANNELS, "lift (m), shoulder1, shoulder2, elbow right then left (rad)");
-        add("avatar/channel_velocities".into(), NUM_CHANNELS, "their velocities (m/s, rad/s)");
-        add("avatar/hand_pos".into(), 6, "right then left hand position (world, m)");
-        add("avatar/hand_vel".into(), 6, "right then left hand velocity (world, m/s)");
+        add(
+            "avatar/channels".into(),
+            NUM_CHANNELS,
+            "lift (m), shoulder1, shoulder2, elbow right then left (rad)",
+        );
+        add(
+            "avatar/channel_velocities".into(),
+            NUM_CHANNELS,
+            "their velocities (m/s, rad/s)",
+        );
+        add(
+            "avatar/hand_pos".into(),
+            6,
+            "right then left hand position (world, m)",
+        );
+        add(
+            "avatar/hand_vel".into(),
+            6,
+            "right then left hand velocity (world, m/s)",
+        );
         add("tube/pos".into(), 3, "tube centre (world, m)");
-        add("tube/rot6".into(), 6, "tube orientation: columns x (the axis) and y");
+        add(
+            "tube/rot6".into(),
+            6,
+            "tube orientation: columns x (the axis) and y",
+        );
         add("tube/lin_vel".into(), 3, "tube centre velocity (m/s)");
         add("tube/ang_vel".into(), 3, "tube angular velocity (rad/s)");
-        add("grasp/flags".into(), 4, "right hand, left hand, main gripper, secondary gripper hold the tube (0/1)");
-        add("grasp/arcs".into(), 4, "their anchor on the tube axis, m from the centre (0 when not holding)");
+        add(
+            "grasp/flags".into(),
+            4,
+            "right hand, left hand, main gripper, secondary gripper hold the tube (0/1)",
+        );
+        add(
+            "grasp/arcs".into(),
+            4,
+            "their anchor on the tube axis, m from the centre (0 when not holding)",
+        );
         add("stage/one_hot".into(), 8, "current stage 1..8");
-        add("stage/progress".into(), 1, "time in stage / nominal stage duration (clipped to 2)");
-        add("goal/main".into(), 3, "main arm sub-goal point (world, m): its grasp point or tracing target");
-        add("goal/secondary".into(), 3, "secondary arm sub-goal point (world, m)");
-        add("goal/active".into(), 2, "which arm's sub-goal is active (main, secondary)");
+        add(
+            "stage/progress".into(),
+            1,
+            "time in stage / nominal stage duration (clipped to 2)",
+        );
+        add(
+            "goal/main".into(),
+            3,
+            "main arm sub-goal point (world, m): its grasp point or tracing target",
+        );
+        add(
+            "goal/secondary".into(),
+            3,
+            "secondary arm sub-goal point (world, m)",
+        );
+        add(
+            "goal/active".into(),
+            2,
+            "which arm's sub-goal is active (main, secondary)",
+        );
         Self { fields, size: n }
     }
 
@@ -115,7 +184,13 @@ pub struct SubGoals {
 }
 
 /// Writes the observation of `state` into `out` (length `layout.size`). Allocation-free.
-pub fn write_observation(world: &World, state: &SimState, goals: &SubGoals, nominal_duration: f64, out: &mut [f32]) {
+pub fn write_observation(
+    world: &World,
+    state: &SimState,
+    goals: &SubGoals,
+    nominal_duration: f64,
+    out: &mut [f32],
+) {
     let mut k = 0;
     for arm in 0..2 {
         let s = &state.arms[arm];
@@ -135,7 +210,8 @@ pub fn write_observation(world: &World, state: &SimState, goals: &SubGoals, nomi
         out[k] = state.gripper[arm] as f32;
         k += 1;
         push3(out, &mut k, &world.tool[arm].coords);
-        let tool_rot = world.world_from_base[arm].rotation * world.arm_data[arm].base_from_tool.rotation;
+        let tool_rot =
+            world.world_from_base[arm].rotation * world.arm_data[arm].base_from_tool.rotation;
         push_rot6(out, &mut k, &tool_rot);
         for j in 0..NQ {
             out[k] = state.joint_target[arm][j] as f32;
@@ -172,7 +248,11 @@ pub fn write_observation(world: &World, state: &SimState, goals: &SubGoals, nomi
         out[k] = if st == state.stage { 1.0 } else { 0.0 };
         k += 1;
     }
-    out[k] = if nominal_duration > 0.0 { (state.stage_time / nominal_duration).min(2.0) as f32 } else { 0.0 };
+    out[k] = if nominal_duration > 0.0 {
+        (state.stage_time / nominal_duration).min(2.0) as f32
+    } else {
+        0.0
+    };
     k += 1;
     push3(out, &mut k, &goals.main.coords);
     push3(out, &mut k, &goals.secondary.coords);
@@ -186,7 +266,8 @@ pub fn write_observation(world: &World, state: &SimState, goals: &SubGoals, nomi
 pub fn hand_velocity(world: &World, state: &SimState, side: Side) -> Vector3<f64> {
     let [a, b, c] = side.arm_channels();
     let q = &state.avatar.q;
-    let (_, jac) = crate::scene::avatar::hand_position_jacobian(&world.avatar, q[0], side, [q[a], q[b], q[c]]);
+    let (_, jac) =
+        crate::scene::avatar::hand_position_jacobian(&world.avatar, q[0], side, [q[a], q[b], q[c]]);
     let qd = Vector3::new(state.avatar.qd[a], state.avatar.qd[b], state.avatar.qd[c]);
     jac * qd + Vector3::new(0.0, 0.0, state.avatar.qd[0])
 }

@@ -21,10 +21,12 @@ use crate::task::Stage;
 
 use super::config::EnvConfig;
 use super::script::{
-    draw_episode, key, key_at_stage_start, left_exchange_reach, tube_centre_for, ScriptState, MAIN_GRIPPER_OFFSET,
-    RIGHT_HAND_ARC, SECONDARY_GRIPPER_OFFSET,
+    draw_episode, key, key_at_stage_start, left_exchange_reach, tube_centre_for, ScriptState,
+    MAIN_GRIPPER_OFFSET, RIGHT_HAND_ARC, SECONDARY_GRIPPER_OFFSET,
 };
-use super::world::{arm_side, default_pid_gains, holder_point, EpisodeStatus, Metrics, SimState, World};
+use super::world::{
+    arm_side, default_pid_gains, holder_point, EpisodeStatus, Metrics, SimState, World,
+};
 
 /// Clearance kept from the joint limits by the folded start pose (rad).
 const FOLD_MARGIN: f64 = 1e-3;
@@ -51,7 +53,11 @@ pub fn build_world(config: &EnvConfig) -> Result<World> {
     let avatar = AvatarModel::default();
     let (collision, geoms) = build_collision_world(&arm, &avatar, &config.tube)?;
     let collision_data = CollisionData::new(&collision);
-    let step_params = StepParams { armature: config.armature, damping: config.joint_damping, torque_limit: config.torque_limit };
+    let step_params = StepParams {
+        armature: config.armature,
+        damping: config.joint_damping,
+        torque_limit: config.torque_limit,
+    };
     Ok(World {
         arm_data: [ArmData::new(&arm), ArmData::new(&arm)],
         arm,
@@ -89,19 +95,33 @@ fn solve_arm_onto(
     let seed = folded_pose(&world.arm, which);
     // A parallel gripper grasps the tube equally well turned by π about its approach axis; for the
     // secondary arm's grasp any approach about the tube axis will do (its candidates, in order).
-    let flipped = orientation * UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), std::f64::consts::PI);
+    let flipped = orientation
+        * UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), std::f64::consts::PI);
     let candidates = grasp_candidates(which);
     // What the arm must not touch when placed: the human, the backpack and the other arm.
-    let filter = PairFilter { a: GroupMask::ARMS, b: GroupMask::AVATAR | GroupMask::OBSTACLE | GroupMask::ARMS };
+    let filter = PairFilter {
+        a: GroupMask::ARMS,
+        b: GroupMask::AVATAR | GroupMask::OBSTACLE | GroupMask::ARMS,
+    };
     // Among collision-free solutions, keep the one with the most room from the joint limits.
     let mut best: Option<([f64; NQ], f64)> = None;
     for attempt in 0..60 {
-        let goal = if any_approach { candidates[attempt % candidates.len()] } else if attempt % 2 == 0 { orientation } else { flipped };
+        let goal = if any_approach {
+            candidates[attempt % candidates.len()]
+        } else if attempt % 2 == 0 {
+            orientation
+        } else {
+            flipped
+        };
         let target = base.inverse() * Isometry3::from_parts(Translation3::from(point.coords), goal);
         let mut q0 = seed;
         if attempt > 1 {
             for (i, q) in q0.iter_mut().enumerate() {
-                let (lo, hi) = if world.arm.is_limited(i) { (world.arm.lower[i], world.arm.upper[i]) } else { (-std::f64::consts::PI, std::f64::consts::PI) };
+                let (lo, hi) = if world.arm.is_limited(i) {
+                    (world.arm.lower[i], world.arm.upper[i])
+                } else {
+                    (-std::f64::consts::PI, std::f64::consts::PI)
+                };
                 *q = rand::Rng::random_range(rng, lo..hi);
             }
         }
@@ -109,7 +129,10 @@ fn solve_arm_onto(
         if !r.success {
             continue;
         }
-        state.arms[which] = ArmState { q: r.q, qd: [0.0; NQ] };
+        state.arms[which] = ArmState {
+            q: r.q,
+            qd: [0.0; NQ],
+        };
         world.refresh_kinematics(state);
         world.refresh_collision(state, config.tube.radius);
         if any_within(&world.collision, &mut world.collision_data, 0.02, &filter).is_none() {
@@ -127,33 +150,64 @@ fn solve_arm_onto(
         world.refresh_kinematics(state);
         return Ok(());
     }
-    Err(Error::InvalidState(format!("no collision-free IK solution for arm {which} at {point:?}")))
+    Err(Error::InvalidState(format!(
+        "no collision-free IK solution for arm {which} at {point:?}"
+    )))
 }
 
 /// The physically consistent start state of `stage` for episode `seed`.
-pub fn initial_state(world: &mut World, config: &EnvConfig, seed: u64, stage: Stage) -> Result<SimState> {
+pub fn initial_state(
+    world: &mut World,
+    config: &EnvConfig,
+    seed: u64,
+    stage: Stage,
+) -> Result<SimState> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let episode = draw_episode(&world.avatar, &config.tube, &config.randomization, &mut rng)?;
     let avatar_model: &AvatarModel = &world.avatar;
     // The worker's configuration; for stages after the exchange, the left hand's live reach onto the
     // tube as the right hand held it raised.
-    let raise_hand = hand_position(avatar_model, 0.0, Side::Right, arm_of(&episode.keys[key::RAISE]));
-    let tube_raised = TubeState { asleep: false, ..TubeState::at_rest(tube_centre_for(&raise_hand, RIGHT_HAND_ARC)) };
-    let reach = left_exchange_reach(avatar_model, &episode.keys[key::RAISE], |p| tube_raised.axis_point(tube_raised.closest_arc(&config.tube, p)));
+    let raise_hand = hand_position(
+        avatar_model,
+        0.0,
+        Side::Right,
+        arm_of(&episode.keys[key::RAISE]),
+    );
+    let tube_raised = TubeState {
+        asleep: false,
+        ..TubeState::at_rest(tube_centre_for(&raise_hand, RIGHT_HAND_ARC))
+    };
+    let reach = left_exchange_reach(avatar_model, &episode.keys[key::RAISE], |p| {
+        tube_raised.axis_point(tube_raised.closest_arc(&config.tube, p))
+    });
     let mut channels = key_at_stage_start(&episode, stage);
     if stage == Stage::Carry {
         channels[4..7].copy_from_slice(&reach[4..7]);
     }
     let mut avatar = AvatarData::new(avatar_model);
     avatar.set_state(avatar_model, &channels)?;
-    let left_hand_at_reach = hand_position(avatar_model, 0.0, Side::Left, [reach[4], reach[5], reach[6]]);
+    let left_hand_at_reach = hand_position(
+        avatar_model,
+        0.0,
+        Side::Left,
+        [reach[4], reach[5], reach[6]],
+    );
     let left_arc = tube_raised.closest_arc(&config.tube, &left_hand_at_reach);
     let _ = STAND_HOLDUP;
     let fold = [folded_pose(&world.arm, 0), folded_pose(&world.arm, 1)];
     let mut state = SimState {
         time: 0.0,
         steps: 0,
-        arms: [ArmState { q: fold[0], qd: [0.0; NQ] }, ArmState { q: fold[1], qd: [0.0; NQ] }],
+        arms: [
+            ArmState {
+                q: fold[0],
+                qd: [0.0; NQ],
+            },
+            ArmState {
+                q: fold[1],
+                qd: [0.0; NQ],
+            },
+        ],
         gripper: [0.0; 2],
         gripper_target: [0.0; 2],
         joint_target: fold,
@@ -183,40 +237,92 @@ pub fn initial_state(world: &mut World, config: &EnvConfig, seed: u64, stage: St
         Stage::Squat => {}
         Stage::Grasp | Stage::Stand => {
             state.hand_closed[0] = true;
-            state.grasps.slots[Holder::RightHand as usize] = Some(Grasp { arc: state.tube.closest_arc(&config.tube, &right), force: Default::default() });
+            state.grasps.slots[Holder::RightHand as usize] = Some(Grasp {
+                arc: state.tube.closest_arc(&config.tube, &right),
+                force: Default::default(),
+            });
         }
         Stage::Raise | Stage::Exchange => {
-            state.tube = TubeState { asleep: false, ..TubeState::at_rest(tube_centre_for(&right, RIGHT_HAND_ARC)) };
+            state.tube = TubeState {
+                asleep: false,
+                ..TubeState::at_rest(tube_centre_for(&right, RIGHT_HAND_ARC))
+            };
             state.hand_closed[0] = true;
-            state.grasps.slots[Holder::RightHand as usize] = Some(Grasp { arc: RIGHT_HAND_ARC, force: Default::default() });
+            state.grasps.slots[Holder::RightHand as usize] = Some(Grasp {
+                arc: RIGHT_HAND_ARC,
+                force: Default::default(),
+            });
         }
         Stage::Carry => {
             state.tube = tube_raised;
             state.hand_closed[1] = true;
-            state.grasps.slots[Holder::LeftHand as usize] = Some(Grasp { arc: left_arc, force: Default::default() });
+            state.grasps.slots[Holder::LeftHand as usize] = Some(Grasp {
+                arc: left_arc,
+                force: Default::default(),
+            });
         }
         Stage::Secure | Stage::Install => {
-            state.tube = TubeState { asleep: false, ..TubeState::at_rest(tube_centre_for(&left, left_arc)) };
+            state.tube = TubeState {
+                asleep: false,
+                ..TubeState::at_rest(tube_centre_for(&left, left_arc))
+            };
             state.hand_closed[1] = true;
-            state.grasps.slots[Holder::LeftHand as usize] = Some(Grasp { arc: left_arc, force: Default::default() });
+            state.grasps.slots[Holder::LeftHand as usize] = Some(Grasp {
+                arc: left_arc,
+                force: Default::default(),
+            });
         }
     }
     // The arms onto their grasps.
     if stage >= Stage::Stand {
-        let main_arc = state.grasps.slots[Holder::RightHand as usize].map_or(RIGHT_HAND_ARC, |g| g.arc) - MAIN_GRIPPER_OFFSET;
-        let main_arc = if stage >= Stage::Carry { RIGHT_HAND_ARC - MAIN_GRIPPER_OFFSET } else { main_arc };
-        let orientation = if stage >= Stage::Exchange { tracing_orientation(1.0) } else { grasp_orientation() };
+        let main_arc = state.grasps.slots[Holder::RightHand as usize]
+            .map_or(RIGHT_HAND_ARC, |g| g.arc)
+            - MAIN_GRIPPER_OFFSET;
+        let main_arc = if stage >= Stage::Carry {
+            RIGHT_HAND_ARC - MAIN_GRIPPER_OFFSET
+        } else {
+            main_arc
+        };
+        let orientation = if stage >= Stage::Exchange {
+            tracing_orientation(1.0)
+        } else {
+            grasp_orientation()
+        };
         let point = state.tube.axis_point(main_arc);
-        solve_arm_onto(world, &mut state, config, 0, point, orientation, false, &mut rng)?;
-        state.grasps.slots[Holder::MainGripper as usize] = Some(Grasp { arc: main_arc, force: Default::default() });
+        solve_arm_onto(
+            world,
+            &mut state,
+            config,
+            0,
+            point,
+            orientation,
+            false,
+            &mut rng,
+        )?;
+        state.grasps.slots[Holder::MainGripper as usize] = Some(Grasp {
+            arc: main_arc,
+            force: Default::default(),
+        });
         state.gripper = [1.0, 0.0];
         state.gripper_target = [1.0, 0.0];
     }
     if stage == Stage::Install {
         let arc = left_arc + SECONDARY_GRIPPER_OFFSET;
         let point = state.tube.axis_point(arc);
-        solve_arm_onto(world, &mut state, config, 1, point, grasp_orientation(), true, &mut rng)?;
-        state.grasps.slots[Holder::SecondaryGripper as usize] = Some(Grasp { arc, force: Default::default() });
+        solve_arm_onto(
+            world,
+            &mut state,
+            config,
+            1,
+            point,
+            grasp_orientation(),
+            true,
+            &mut rng,
+        )?;
+        state.grasps.slots[Holder::SecondaryGripper as usize] = Some(Grasp {
+            arc,
+            force: Default::default(),
+        });
         state.gripper[1] = 1.0;
         state.gripper_target[1] = 1.0;
     }

@@ -29,11 +29,22 @@ pub struct RewardTerms {
 
 impl RewardTerms {
     /// Term names, in the order of [`RewardTerms::values`].
-    pub const NAMES: [&'static str; 8] = ["progress", "tracking", "tilt", "effort", "contact", "stage", "success", "drop"];
+    pub const NAMES: [&'static str; 8] = [
+        "progress", "tracking", "tilt", "effort", "contact", "stage", "success", "drop",
+    ];
 
     /// Term values in the order of [`RewardTerms::NAMES`].
     pub fn values(&self) -> [f64; 8] {
-        [self.progress, self.tracking, self.tilt, self.effort, self.contact, self.stage, self.success, self.drop]
+        [
+            self.progress,
+            self.tracking,
+            self.tilt,
+            self.effort,
+            self.contact,
+            self.stage,
+            self.success,
+            self.drop,
+        ]
     }
 
     /// The reward.
@@ -68,12 +79,32 @@ pub fn compute(
     state.prev_potential = potential;
     RewardTerms {
         progress,
-        tracking: if tracking_error.is_finite() { -w.tracking * tracking_error } else { 0.0 },
-        tilt: if state.lifted { -w.tilt * state.tube.tilt() } else { 0.0 },
+        tracking: if tracking_error.is_finite() {
+            -w.tracking * tracking_error
+        } else {
+            0.0
+        },
+        tilt: if state.lifted {
+            -w.tilt * state.tube.tilt()
+        } else {
+            0.0
+        },
         effort: -w.effort * world.effort_in_step / config.frame_skip as f64,
-        contact: if world.contact_in_step { -w.contact } else { 0.0 },
+        contact: if world.contact_in_step {
+            -w.contact
+        } else {
+            0.0
+        },
         stage: w.stage * stages_completed as f64,
-        success: if state.status.success && stages_completed > 0 { w.success } else { 0.0 },
-        drop: if failure == Some("tube_dropped") { -w.drop } else { 0.0 },
+        success: if state.status.success && stages_completed > 0 {
+            w.success
+        } else {
+            0.0
+        },
+        drop: if failure == Some("tube_dropped") {
+            -w.drop
+        } else {
+            0.0
+        },
     }
 }

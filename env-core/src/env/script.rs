@@ -11,7 +11,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
 use crate::scene::avatar::{
-    solve_hand_reach, AvatarModel, Channels, Side, CH_LIFT, DOWN, STAND_GRAB, STAND_HOLDUP, STAND_HOLDUP2,
+    solve_hand_reach, AvatarModel, Channels, Side, CH_LIFT, DOWN, STAND_GRAB, STAND_HOLDUP,
+    STAND_HOLDUP2,
 };
 use crate::scene::motion::{MinJerk, Tremor, TremorConfig};
 use crate::scene::tube::TubeModel;
@@ -104,9 +105,16 @@ pub fn draw_episode(
             *d *= 1.0 + rng.random_range(-r.duration_spread..=r.duration_spread);
         }
     }
-    let drawn_depth = if on { rng.random_range(r.squat_depth[0]..=r.squat_depth[1]) } else { 0.5 * (r.squat_depth[0] + r.squat_depth[1]) };
+    let drawn_depth = if on {
+        rng.random_range(r.squat_depth[0]..=r.squat_depth[1])
+    } else {
+        0.5 * (r.squat_depth[0] + r.squat_depth[1])
+    };
     let (dx, dy) = if on {
-        (rng.random_range(-r.tube_offset[0]..=r.tube_offset[0]), rng.random_range(-r.tube_offset[1]..=r.tube_offset[1]))
+        (
+            rng.random_range(-r.tube_offset[0]..=r.tube_offset[0]),
+            rng.random_range(-r.tube_offset[1]..=r.tube_offset[1]),
+        )
     } else {
         (0.0, 0.0)
     };
@@ -116,9 +124,20 @@ pub fn draw_episode(
     let (grip, right_reach, hanging) = loop {
         let mut hanging = DOWN.channels;
         hanging[CH_LIFT] = -squat_depth;
-        let hang_hand = crate::scene::avatar::hand_position(avatar, -squat_depth, Side::Right, arm_of(&hanging, Side::Right));
+        let hang_hand = crate::scene::avatar::hand_position(
+            avatar,
+            -squat_depth,
+            Side::Right,
+            arm_of(&hanging, Side::Right),
+        );
         let grip = Point3::new(hang_hand.x + dx, hang_hand.y + dy, tube.radius);
-        let (reach, residual) = solve_hand_reach(avatar, -squat_depth, Side::Right, grip, arm_of(&hanging, Side::Right));
+        let (reach, residual) = solve_hand_reach(
+            avatar,
+            -squat_depth,
+            Side::Right,
+            grip,
+            arm_of(&hanging, Side::Right),
+        );
         if residual < 1e-3 || squat_depth >= MAX_SQUAT_DEPTH {
             break (grip, reach, hanging);
         }
@@ -129,20 +148,42 @@ pub fn draw_episode(
     let squat = with_arm(hanging, Side::Right, right_reach);
     let mut stand = perturbed(rng, &STAND_GRAB.channels, spread * 0.5, &[1, 2, 3]);
     stand = with_arm(stand, Side::Left, arm_of(&STAND_GRAB.channels, Side::Left));
-    let raise = with_arm(perturbed(rng, &STAND_HOLDUP.channels, spread, &[1, 2, 3]), Side::Left, arm_of(&STAND_GRAB.channels, Side::Left));
+    let raise = with_arm(
+        perturbed(rng, &STAND_HOLDUP.channels, spread, &[1, 2, 3]),
+        Side::Left,
+        arm_of(&STAND_GRAB.channels, Side::Left),
+    );
     // The left hand's reach is computed live from the tube pose at the start of the exchange; here the
     // nominal guess: the left arm at its raised keyframe pose.
-    let exchange_reach = with_arm(raise, Side::Left, arm_of(&STAND_HOLDUP.channels, Side::Left));
-    let exchange_done = with_arm(exchange_reach, Side::Right, arm_of(&STAND_GRAB.channels, Side::Right));
+    let exchange_reach = with_arm(
+        raise,
+        Side::Left,
+        arm_of(&STAND_HOLDUP.channels, Side::Left),
+    );
+    let exchange_done = with_arm(
+        exchange_reach,
+        Side::Right,
+        arm_of(&STAND_GRAB.channels, Side::Right),
+    );
     let hold_left = perturbed(rng, &STAND_HOLDUP2.channels, spread * 0.5, &[4, 5, 6]);
     let hold = with_arm(exchange_done, Side::Left, arm_of(&hold_left, Side::Left));
     let tremor = if on && r.tremor > 0.0 {
-        let config = TremorConfig { amplitude_rad: rng.random_range(0.0..=r.tremor), ..TremorConfig::default() };
+        let config = TremorConfig {
+            amplitude_rad: rng.random_range(0.0..=r.tremor),
+            ..TremorConfig::default()
+        };
         Tremor::new(rng, &config)?
     } else {
         Tremor::none()
     };
-    for k in [&squat, &stand, &raise, &exchange_reach, &exchange_done, &hold] {
+    for k in [
+        &squat,
+        &stand,
+        &raise,
+        &exchange_reach,
+        &exchange_done,
+        &hold,
+    ] {
         for (i, c) in avatar.channels.iter().enumerate() {
             debug_assert!(k[i] >= c.lower - 1e-9 && k[i] <= c.upper + 1e-9);
         }
@@ -151,7 +192,8 @@ pub fn draw_episode(
         durations,
         squat_depth,
         tube_start,
-        keys: [squat, stand, raise, exchange_reach, exchange_done, hold].map(|k| clamp_channels(avatar, k)),
+        keys: [squat, stand, raise, exchange_reach, exchange_done, hold]
+            .map(|k| clamp_channels(avatar, k)),
         tremor,
     })
 }
@@ -195,7 +237,12 @@ pub struct ScriptState {
 impl ScriptState {
     /// A script that has not started moving.
     pub fn idle() -> Self {
-        Self { motion: None, motion_time: 0.0, phase: 0, phase_time: 0.0 }
+        Self {
+            motion: None,
+            motion_time: 0.0,
+            phase: 0,
+            phase_time: 0.0,
+        }
     }
 
     /// Starts a minimum-jerk motion from `from` to `to` over `duration`.
@@ -207,7 +254,9 @@ impl ScriptState {
 
     /// Whether the current motion (if any) has finished.
     pub fn motion_done(&self) -> bool {
-        self.motion.as_ref().is_none_or(|m| m.is_done(self.motion_time))
+        self.motion
+            .as_ref()
+            .is_none_or(|m| m.is_done(self.motion_time))
     }
 }
 

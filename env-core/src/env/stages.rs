@@ -112,7 +112,9 @@ pub fn drive_worker(world: &World, state: &mut SimState, config: &EnvConfig) -> 
             }
         },
         Stage::Secure => {
-            if state.grasps.holds(Holder::SecondaryGripper) && state.grasps.holds(Holder::MainGripper) {
+            if state.grasps.holds(Holder::SecondaryGripper)
+                && state.grasps.holds(Holder::MainGripper)
+            {
                 state.script.phase_time += dt;
                 if state.script.phase_time >= GRASP_SETTLE {
                     advance(state, config, &mut completed);
@@ -128,7 +130,8 @@ pub fn drive_worker(world: &World, state: &mut SimState, config: &EnvConfig) -> 
                 state.script.phase = 1;
                 state.script.phase_time = 0.0;
             } else if state.script.phase == 1 {
-                let both = state.grasps.holds(Holder::MainGripper) && state.grasps.holds(Holder::SecondaryGripper);
+                let both = state.grasps.holds(Holder::MainGripper)
+                    && state.grasps.holds(Holder::SecondaryGripper);
                 let steady = state.tube.linear_velocity.norm() < STEADY_SPEED;
                 if !(both && steady) {
                     state.script.phase_time = state.script.phase_time.min(0.0);

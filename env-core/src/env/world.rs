@@ -7,10 +7,14 @@ use serde::{Deserialize, Serialize};
 
 use crate::collision::{min_distance, CollisionData, CollisionModel, PairFilter};
 use crate::control::{cascade_pid, CascadePidGains, CascadePidState};
-use crate::dynamics::{forward_kinematics, rnea, step_arm, ArmData, ArmState, BaseMotion, StepParams};
+use crate::dynamics::{
+    forward_kinematics, rnea, step_arm, ArmData, ArmState, BaseMotion, StepParams,
+};
 use crate::model::{ArmModel, NQ};
 use crate::scene::avatar::{servo_step, AvatarData, AvatarModel, Side, GRAVITY};
-use crate::scene::collision_world::{finger_width, tool_point, update_arm_geoms, update_world_geoms, SceneGeoms};
+use crate::scene::collision_world::{
+    finger_width, tool_point, update_arm_geoms, update_world_geoms, SceneGeoms,
+};
 use crate::scene::grasp::{grasp_force, update_grasp, Grasps, Holder};
 use crate::scene::tube::{floor_contact, step_tube, TubeLoad, TubeState};
 use crate::task::Stage;
@@ -228,22 +232,55 @@ impl World {
     /// Updates every collision geom's pose from the current kinematics and returns the robot–human distance.
     pub fn refresh_collision(&mut self, state: &SimState, tube_radius: f64) -> f64 {
         for arm in 0..2 {
-            let holding = state.grasps.holds(if arm == 0 { Holder::MainGripper } else { Holder::SecondaryGripper });
+            let holding = state.grasps.holds(if arm == 0 {
+                Holder::MainGripper
+            } else {
+                Holder::SecondaryGripper
+            });
             let width = finger_width(state.gripper[arm], holding, tube_radius);
-            update_arm_geoms(&self.collision, &self.geoms, &mut self.collision_data, arm, &self.world_from_base[arm], &self.arm_data[arm], width);
+            update_arm_geoms(
+                &self.collision,
+                &self.geoms,
+                &mut self.collision_data,
+                arm,
+                &self.world_from_base[arm],
+                &self.arm_data[arm],
+                width,
+            );
             // The holding gripper's fingers and palm wrap the tube: exclude that arm–tube contact.
             if self.holding_masked[arm] != Some(holding) {
                 self.holding_masked[arm] = Some(holding);
                 for &f in &self.geoms.fingers[arm] {
-                    let _ = self.collision_data.set_pair_enabled(&self.collision, f, self.geoms.tube, !holding);
+                    let _ = self.collision_data.set_pair_enabled(
+                        &self.collision,
+                        f,
+                        self.geoms.tube,
+                        !holding,
+                    );
                 }
                 if let Some(&(palm, _)) = self.geoms.arm_links[arm].last() {
-                    let _ = self.collision_data.set_pair_enabled(&self.collision, palm, self.geoms.tube, !holding);
+                    let _ = self.collision_data.set_pair_enabled(
+                        &self.collision,
+                        palm,
+                        self.geoms.tube,
+                        !holding,
+                    );
                 }
             }
         }
-        update_world_geoms(&self.collision, &self.geoms, &mut self.collision_data, &state.avatar, &state.tube);
-        min_distance(&self.collision, &mut self.collision_data, &PairFilter::ROBOT_HUMAN).map_or(f64::INFINITY, |r| r.distance)
+        update_world_geoms(
+            &self.collision,
+            &self.geoms,
+            &mut self.collision_data,
+            &state.avatar,
+            &state.tube,
+        );
+        min_distance(
+            &self.collision,
+            &mut self.collision_data,
+            &PairFilter::ROBOT_HUMAN,
+        )
+        .map_or(f64::INFINITY, |r| r.distance)
     }
 }
 
@@ -287,15 +324,38 @@ pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig)
                 }
             }
         };
-        update_grasp(&config.grasp, &config.tube, &state.tube, &mut state.grasps.slots[i], &p, closed);
+        update_grasp(
+            &config.grasp,
+            &config.tube,
+            &state.tube,
+            &mut state.grasps.slots[i],
+            &p,
+            closed,
+        );
         let v = (p - state.holder_prev[i]) / dt;
-        holder_force[i] = grasp_force(&config.grasp, h, &state.tube, &mut state.grasps.slots[i], &p, &v, &mut load);
+        holder_force[i] = grasp_force(
+            &config.grasp,
+            h,
+            &state.tube,
+            &mut state.grasps.slots[i],
+            &p,
+            &v,
+            &mut load,
+        );
         state.holder_prev[i] = p;
     }
     // 5. Tube: floor contact, then rigid-body integration (sleeps when resting unheld).
     let held = state.grasps.count() > 0;
     let on_floor = floor_contact(&config.tube, &state.tube, &mut load);
-    step_tube(&config.tube, &mut state.tube, &load, &GRAVITY, held, on_floor, dt);
+    step_tube(
+        &config.tube,
+        &mut state.tube,
+        &load,
+        &GRAVITY,
+        held,
+        on_floor,
+        dt,
+    );
     if state.tube.position.z > config.tube.radius + 0.05 {
         state.lifted = true;
     }
@@ -311,7 +371,14 @@ pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig)
             ControlMode::Torque => tau = state.torque_command[arm],
             ControlMode::JointDelta | ControlMode::JointPosition => {
                 let ff = if config.gravity_feedforward {
-                    Some(*rnea(&world.arm, data, &state.arms[arm].q, &state.arms[arm].qd, &[0.0; NQ], &base))
+                    Some(*rnea(
+                        &world.arm,
+                        data,
+                        &state.arms[arm].q,
+                        &state.arms[arm].qd,
+                        &[0.0; NQ],
+                        &base,
+                    ))
                 } else {
                     None
                 };
@@ -323,7 +390,11 @@ pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig)
                 for j in 0..NQ {
                     let (from, to) = (state.joint_target_prev[arm][j], state.joint_target[arm][j]);
                     target[j] = from + alpha * (to - from);
-                    rate[j] = if state.substep < config.frame_skip { (to - from) / (span * dt) } else { 0.0 };
+                    rate[j] = if state.substep < config.frame_skip {
+                        (to - from) / (span * dt)
+                    } else {
+                        0.0
+                    };
                 }
                 let _ = cascade_pid(
                     &world.pid_gains,
@@ -344,7 +415,15 @@ pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig)
             let tcp_base = data.base_from_tool.translation.vector;
             data.set_bracelet_wrench(&(r_inv * reaction), &tcp_base, &Vector3::zeros());
         }
-        step_arm(&world.arm, data, &mut state.arms[arm], &tau, &base, &world.step_params, dt);
+        step_arm(
+            &world.arm,
+            data,
+            &mut state.arms[arm],
+            &tau,
+            &base,
+            &world.step_params,
+            dt,
+        );
         for i in 0..NQ {
             let u = data.tau[i] / config.torque_limit[i];
             effort += u * u;
@@ -375,13 +454,23 @@ pub fn check_state(state: &SimState) -> Result<(), String> {
     for (a, arm) in state.arms.iter().enumerate() {
         for i in 0..NQ {
             if !arm.q[i].is_finite() || !arm.qd[i].is_finite() || arm.qd[i].abs() > 200.0 {
-                return Err(format!("arm {a} joint {i}: q = {}, qd = {}", arm.q[i], arm.qd[i]));
+                return Err(format!(
+                    "arm {a} joint {i}: q = {}, qd = {}",
+                    arm.q[i], arm.qd[i]
+                ));
             }
         }
     }
     let t = &state.tube;
-    if !(t.position.coords.iter().all(|v| v.is_finite()) && t.linear_velocity.norm() < 100.0 && t.angular_velocity.norm() < 500.0) {
-        return Err(format!("tube state invalid: position {:?}, speed {}", t.position, t.linear_velocity.norm()));
+    if !(t.position.coords.iter().all(|v| v.is_finite())
+        && t.linear_velocity.norm() < 100.0
+        && t.angular_velocity.norm() < 500.0)
+    {
+        return Err(format!(
+            "tube state invalid: position {:?}, speed {}",
+            t.position,
+            t.linear_velocity.norm()
+        ));
     }
     Ok(())
 }

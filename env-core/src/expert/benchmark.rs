@@ -61,30 +61,58 @@ pub enum Obstacle {
 
 impl Obstacle {
     fn geom(&self, k: usize) -> Result<GeomDesc> {
-        let bad = |what: &str| Error::InvalidOption { name: format!("obstacles[{k}]"), value: what.into(), allowed: "finite centres and positive sizes".into() };
+        let bad = |what: &str| Error::InvalidOption {
+            name: format!("obstacles[{k}]"),
+            value: what.into(),
+            allowed: "finite centres and positive sizes".into(),
+        };
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         let positive = |r: f64| r.is_finite() && r > 0.0;
         Ok(match *self {
-            Obstacle::Box { center, half_extents } => {
+            Obstacle::Box {
+                center,
+                half_extents,
+            } => {
                 if !finite(&center) || !half_extents.iter().all(|h| h.is_finite() && *h > 0.0) {
                     return Err(bad("bad box"));
                 }
-                GeomDesc::new(format!("obstacle_{k}"), Group::Obstacle, Shape::Cuboid { half_extents: Vector3::from(half_extents) })
-                    .with_offset(Isometry3::translation(center[0], center[1], center[2]))
+                GeomDesc::new(
+                    format!("obstacle_{k}"),
+                    Group::Obstacle,
+                    Shape::Cuboid {
+                        half_extents: Vector3::from(half_extents),
+                    },
+                )
+                .with_offset(Isometry3::translation(center[0], center[1], center[2]))
             }
             Obstacle::Sphere { center, radius } => {
                 if !finite(&center) || !positive(radius) {
                     return Err(bad("bad sphere"));
                 }
-                GeomDesc::new(format!("obstacle_{k}"), Group::Obstacle, Shape::Sphere { radius })
-                    .with_offset(Isometry3::translation(center[0], center[1], center[2]))
+                GeomDesc::new(
+                    format!("obstacle_{k}"),
+                    Group::Obstacle,
+                    Shape::Sphere { radius },
+                )
+                .with_offset(Isometry3::translation(center[0], center[1], center[2]))
             }
             Obstacle::Capsule { a, b, radius } => {
                 if !finite(&a) || !finite(&b) || !positive(radius) {
                     return Err(bad("bad capsule"));
                 }
-                let (pose, half_length) = crate::scene::collision_world::capsule_between(&Vector3::from(a), &Vector3::from(b));
-                GeomDesc::new(format!("obstacle_{k}"), Group::Obstacle, Shape::Capsule { half_length, radius }).with_offset(pose)
+                let (pose, half_length) = crate::scene::collision_world::capsule_between(
+                    &Vector3::from(a),
+                    &Vector3::from(b),
+                );
+                GeomDesc::new(
+                    format!("obstacle_{k}"),
+                    Group::Obstacle,
+                    Shape::Capsule {
+                        half_length,
+                        radius,
+                    },
+                )
+                .with_offset(pose)
             }
         })
     }
@@ -113,7 +141,11 @@ pub enum AvatarPose {
 
 /// A planning scene with `obstacles` and the worker in `pose`, without the tube.
 pub fn query_scene(obstacles: &[Obstacle], pose: AvatarPose) -> Result<PlanningScene> {
-    let geoms = obstacles.iter().enumerate().map(|(k, o)| o.geom(k)).collect::<Result<Vec<_>>>()?;
+    let geoms = obstacles
+        .iter()
+        .enumerate()
+        .map(|(k, o)| o.geom(k))
+        .collect::<Result<Vec<_>>>()?;
     let mut scene = PlanningScene::new(TubeModel::default(), &geoms)?;
     scene.set_avatar(&match pose {
         AvatarPose::Standing => STAND_GRAB.channels,
@@ -153,7 +185,9 @@ fn arm_nodes(path: &[f64], arm: usize) -> usize {
     }
     let mut n = 1;
     for i in 1..k {
-        let moved = (0..NQ).any(|j| (path[i * 2 * NQ + arm * NQ + j] - path[(i - 1) * 2 * NQ + arm * NQ + j]).abs() > 1e-12);
+        let moved = (0..NQ).any(|j| {
+            (path[i * 2 * NQ + arm * NQ + j] - path[(i - 1) * 2 * NQ + arm * NQ + j]).abs() > 1e-12
+        });
         n += usize::from(moved);
     }
     n
@@ -163,7 +197,14 @@ fn arm_nodes(path: &[f64], arm: usize) -> usize {
 ///
 /// # Errors
 /// [`Error::WrongLength`]/[`Error::NonFinite`] for bad configurations, [`Error::InvalidOption`] for bad options.
-pub fn plan_dual_arm(scene: &mut PlanningScene, method: Method, start: &[f64], goal: &[f64], options: &PlannerOptions, seed: u64) -> Result<DualArmPlan> {
+pub fn plan_dual_arm(
+    scene: &mut PlanningScene,
+    method: Method,
+    start: &[f64],
+    goal: &[f64],
+    options: &PlannerOptions,
+    seed: u64,
+) -> Result<DualArmPlan> {
     crate::error::check_finite("start", start, 2 * NQ)?;
     crate::error::check_finite("goal", goal, 2 * NQ)?;
     let mut lower = [0.0; 2 * NQ];
@@ -200,9 +241,25 @@ pub fn plan_dual_arm(scene: &mut PlanningScene, method: Method, start: &[f64], g
     if raw.success {
         let post = PostprocessOptions::default();
         let mut is_free = |q: &[f64]| scene.is_valid(q);
-        let short = shortcut(&raw.path, 2 * NQ, post.shortcut_attempts, options.edge_resolution, &mut rng, &mut is_free);
-        let smooth = smooth(&short, 2 * NQ, post.max_blend_distance, post.blend_halvings, options.edge_resolution, &mut is_free);
-        out.path = (0..smooth.len()).map(|i| smooth.waypoint(i).try_into().expect("14-D")).collect();
+        let short = shortcut(
+            &raw.path,
+            2 * NQ,
+            post.shortcut_attempts,
+            options.edge_resolution,
+            &mut rng,
+            &mut is_free,
+        );
+        let smooth = smooth(
+            &short,
+            2 * NQ,
+            post.max_blend_distance,
+            post.blend_halvings,
+            options.edge_resolution,
+            &mut is_free,
+        );
+        out.path = (0..smooth.len())
+            .map(|i| smooth.waypoint(i).try_into().expect("14-D"))
+            .collect();
     }
     out.time_s = t0.elapsed().as_secs_f64();
     Ok(out)
@@ -211,8 +268,15 @@ pub fn plan_dual_arm(scene: &mut PlanningScene, method: Method, start: &[f64], g
 /// The benchmark scene's obstacles: the study's keep-out box and the tube on the floor.
 pub fn benchmark_obstacles() -> Vec<Obstacle> {
     vec![
-        Obstacle::Box { center: [0.06, 0.0, 0.44], half_extents: [0.25, 0.22, 0.44] },
-        Obstacle::Capsule { a: [-1.85, -0.23, 0.02], b: [0.65, -0.23, 0.02], radius: 0.02 },
+        Obstacle::Box {
+            center: [0.06, 0.0, 0.44],
+            half_extents: [0.25, 0.22, 0.44],
+        },
+        Obstacle::Capsule {
+            a: [-1.85, -0.23, 0.02],
+            b: [0.65, -0.23, 0.02],
+            radius: 0.02,
+        },
     ]
 }
 
@@ -227,23 +291,38 @@ pub fn benchmark_query() -> Result<BenchmarkQuery> {
     start[..NQ].copy_from_slice(&folded_pose(&scene.arm, 0));
     start[NQ..].copy_from_slice(&folded_pose(&scene.arm, 1));
     let forward = crate::task::poses::grasp_orientation();
-    let targets = [Point3::new(-0.85, -0.23, 0.12), Point3::new(-0.85, 0.23, 0.12)];
+    let targets = [
+        Point3::new(-0.85, -0.23, 0.12),
+        Point3::new(-0.85, 0.23, 0.12),
+    ];
     let mut goal = start;
     let mut ws = IkWorkspace::new(&scene.arm);
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     for arm in 0..2 {
         let base = scene.world_from_base(arm);
-        let target = base.inverse() * Isometry3::from_parts(Translation3::from(targets[arm].coords), forward);
+        let target = base.inverse()
+            * Isometry3::from_parts(Translation3::from(targets[arm].coords), forward);
         let mut found = false;
         for attempt in 0..200 {
             let mut seed_q = folded_pose(&scene.arm, arm);
             if attempt > 0 {
                 for (j, v) in seed_q.iter_mut().enumerate() {
-                    let (lo, hi) = if scene.arm.is_limited(j) { (scene.arm.lower[j], scene.arm.upper[j]) } else { (-3.1, 3.1) };
+                    let (lo, hi) = if scene.arm.is_limited(j) {
+                        (scene.arm.lower[j], scene.arm.upper[j])
+                    } else {
+                        (-3.1, 3.1)
+                    };
                     *v = rand::Rng::random_range(&mut rng, lo..hi);
                 }
             }
-            let r = solve_ik(&scene.arm, &mut ws, &target, &seed_q, &IkOptions::default(), &mut rng);
+            let r = solve_ik(
+                &scene.arm,
+                &mut ws,
+                &target,
+                &seed_q,
+                &IkOptions::default(),
+                &mut rng,
+            );
             if !r.success {
                 continue;
             }
@@ -266,7 +345,9 @@ pub fn benchmark_query() -> Result<BenchmarkQuery> {
             }
         }
         if !found {
-            return Err(Error::InvalidState(format!("benchmark goal for arm {arm} not solvable")));
+            return Err(Error::InvalidState(format!(
+                "benchmark goal for arm {arm} not solvable"
+            )));
         }
     }
     // The balls that block the straight line, then the final scene.
@@ -280,11 +361,16 @@ pub fn benchmark_query() -> Result<BenchmarkQuery> {
         let qa: [f64; NQ] = mid[arm * NQ..(arm + 1) * NQ].try_into().expect("7");
         crate::dynamics::forward_kinematics(&scene.arm, &mut data, &qa);
         let p = scene.world_from_base(arm) * Point3::from(data.base_from_tool.translation.vector);
-        obstacles.push(Obstacle::Sphere { center: [p.x, p.y, p.z], radius: 0.08 });
+        obstacles.push(Obstacle::Sphere {
+            center: [p.x, p.y, p.z],
+            radius: 0.08,
+        });
     }
     let mut scene = query_scene(&obstacles, AvatarPose::Squatting)?;
     if !scene.is_valid(&start) || !scene.is_valid(&goal) {
-        return Err(Error::InvalidState("benchmark start or goal in collision".into()));
+        return Err(Error::InvalidState(
+            "benchmark start or goal in collision".into(),
+        ));
     }
     Ok((scene, start, goal, obstacles))
 }

@@ -67,7 +67,12 @@ pub struct ObservationIndex {
 impl ObservationIndex {
     /// Resolves the field offsets of `layout`.
     pub fn new(layout: &ObservationLayout) -> Self {
-        let at = |name: &str| layout.field(name).unwrap_or_else(|| panic!("observation field `{name}`")).start;
+        let at = |name: &str| {
+            layout
+                .field(name)
+                .unwrap_or_else(|| panic!("observation field `{name}`"))
+                .start
+        };
         let arm = |p: &str| {
             [
                 at(&format!("{p}/q_sincos")),
@@ -158,7 +163,9 @@ impl ObservationIndex {
             o.holds[h] = obs[self.flags + h] > 0.5;
             o.arcs[h] = f(self.arcs + h);
         }
-        let stage = (0..8).max_by(|&a, &b| obs[self.stage + a].total_cmp(&obs[self.stage + b])).unwrap_or(0);
+        let stage = (0..8)
+            .max_by(|&a, &b| obs[self.stage + a].total_cmp(&obs[self.stage + b]))
+            .unwrap_or(0);
         o.stage = Stage::ALL[stage];
         o
     }

@@ -19,7 +19,9 @@ use crate::env::wrap_angle;
 use crate::error::Result;
 use crate::ik::{limit_clearance, solve_ik, IkOptions, IkWorkspace};
 use crate::model::NQ;
-use crate::planning::{plan_and_smooth, Method, PlannerOptions, PostprocessOptions, Space, Trajectory};
+use crate::planning::{
+    plan_and_smooth, Method, PlannerOptions, PostprocessOptions, Space, Trajectory,
+};
 use crate::scene::avatar::{Channels, GRAVITY};
 use crate::task::poses::{grasp_candidates, grasp_orientation};
 use crate::task::Stage;
@@ -64,7 +66,10 @@ impl Default for ExpertOptions {
     fn default() -> Self {
         Self {
             method: Method::GoalDirectionalRrtConnect,
-            planner: PlannerOptions { max_iterations: 2000, ..PlannerOptions::default() },
+            planner: PlannerOptions {
+                max_iterations: 2000,
+                ..PlannerOptions::default()
+            },
             postprocess: PostprocessOptions::default(),
             velocity_scale: 0.6,
             max_acceleration: 1.5,
@@ -103,8 +108,19 @@ pub struct PlanRecord {
 #[derive(Debug, Clone)]
 enum Phase {
     Hold,
-    Follow { trajectory: Trajectory, t: f64, pregrasp: Point3<f64>, goal: Point3<f64>, rot: UnitQuaternion<f64> },
-    Descend { from: Point3<f64>, to: Point3<f64>, rot: UnitQuaternion<f64>, t: f64 },
+    Follow {
+        trajectory: Trajectory,
+        t: f64,
+        pregrasp: Point3<f64>,
+        goal: Point3<f64>,
+        rot: UnitQuaternion<f64>,
+    },
+    Descend {
+        from: Point3<f64>,
+        to: Point3<f64>,
+        rot: UnitQuaternion<f64>,
+        t: f64,
+    },
     Close,
 }
 
@@ -213,7 +229,11 @@ impl Expert {
                     ControlMode::JointDelta => o.joint_target[a],
                     _ => o.q[a],
                 };
-                self.gripper[a] = if o.holds[2 + a] { 1.0 } else { o.gripper[a].round() };
+                self.gripper[a] = if o.holds[2 + a] {
+                    1.0
+                } else {
+                    o.gripper[a].round()
+                };
                 let _ = self.pid[a].reset(&o.q[a]);
             }
             self.prev_lift_velocity = o.channel_velocities[0];
@@ -246,11 +266,28 @@ impl Expert {
     }
 
     /// Solves IK for arm `arm` at a world tool pose, warm-started at `seed` (unwrapped result).
-    fn ik_world(&mut self, arm: usize, point: &Point3<f64>, rot: &UnitQuaternion<f64>, seed: &[f64; NQ], restarts: usize) -> Option<[f64; NQ]> {
+    fn ik_world(
+        &mut self,
+        arm: usize,
+        point: &Point3<f64>,
+        rot: &UnitQuaternion<f64>,
+        seed: &[f64; NQ],
+        restarts: usize,
+    ) -> Option<[f64; NQ]> {
         let base = self.scene.world_from_base(arm);
         let target = base.inverse() * Isometry3::from_parts(Translation3::from(point.coords), *rot);
-        let options = IkOptions { max_restarts: restarts, ..IkOptions::default() };
-        let r = solve_ik(&self.scene.arm, &mut self.ik, &target, seed, &options, &mut self.rng);
+        let options = IkOptions {
+            max_restarts: restarts,
+            ..IkOptions::default()
+        };
+        let r = solve_ik(
+            &self.scene.arm,
+            &mut self.ik,
+            &target,
+            seed,
+            &options,
+            &mut self.rng,
+        );
         r.success.then(|| unwrap_to(seed, &r.q, self.limited()))
     }
 
@@ -261,18 +298,27 @@ impl Expert {
     }
 
     fn joint_distance(&self, a: &[f64; NQ], b: &[f64; NQ]) -> f64 {
-        (0..NQ).map(|j| {
-            let d = if self.scene.arm.is_limited(j) { a[j] - b[j] } else { wrap_angle(a[j] - b[j]) };
-            d * d
-        })
-        .sum::<f64>()
-        .sqrt()
+        (0..NQ)
+            .map(|j| {
+                let d = if self.scene.arm.is_limited(j) {
+                    a[j] - b[j]
+                } else {
+                    wrap_angle(a[j] - b[j])
+                };
+                d * d
+            })
+            .sum::<f64>()
+            .sqrt()
     }
 
     /// A collision-free pre-grasp configuration for `arm` behind `goal` along the approach axis (from
     /// the candidate grasp orientations), preferring short motions with room from the joint limits.
     /// Returns the configuration, the pre-grasp point and the orientation.
-    fn pregrasp_ik(&mut self, arm: usize, goal: &Point3<f64>) -> Option<([f64; NQ], Point3<f64>, UnitQuaternion<f64>)> {
+    fn pregrasp_ik(
+        &mut self,
+        arm: usize,
+        goal: &Point3<f64>,
+    ) -> Option<([f64; NQ], Point3<f64>, UnitQuaternion<f64>)> {
         let current = self.targets[arm];
         let other = self.targets[1 - arm];
         type Candidate = ([f64; NQ], Point3<f64>, UnitQuaternion<f64>, f64);
@@ -290,16 +336,24 @@ impl Expert {
                     _ => {
                         let mut s = current;
                         for (j, v) in s.iter_mut().enumerate() {
-                            let (lo, hi) = if self.scene.arm.is_limited(j) { (self.scene.arm.lower[j], self.scene.arm.upper[j]) } else { (-3.1, 3.1) };
+                            let (lo, hi) = if self.scene.arm.is_limited(j) {
+                                (self.scene.arm.lower[j], self.scene.arm.upper[j])
+                            } else {
+                                (-3.1, 3.1)
+                            };
                             *v = rand::Rng::random_range(&mut self.rng, lo..hi);
                         }
                         s
                     }
                 };
-                let Some(q) = self.ik_world(arm, &pre, &rot, &seed, 4) else { continue };
+                let Some(q) = self.ik_world(arm, &pre, &rot, &seed, 4) else {
+                    continue;
+                };
                 let q = unwrap_to(&current, &q, self.limited());
                 // The grasp pose below must be reachable from it too, and stay clear at the grasp.
-                let Some(q_grasp) = self.ik_world(arm, goal, &rot, &q, 0) else { continue };
+                let Some(q_grasp) = self.ik_world(arm, goal, &rot, &q, 0) else {
+                    continue;
+                };
                 let mut full = [0.0; 2 * NQ];
                 full[(1 - arm) * NQ..(2 - arm) * NQ].copy_from_slice(&other);
                 full[arm * NQ..(arm + 1) * NQ].copy_from_slice(&q);
@@ -325,7 +379,11 @@ impl Expert {
     }
 
     /// Plans arm `arm` (the other pinned, a moving obstacle in general) from its target to `goal_q`.
-    fn plan_to(&mut self, arm: usize, goal_q: &[f64; NQ]) -> Option<(Trajectory, usize, usize, usize)> {
+    fn plan_to(
+        &mut self,
+        arm: usize,
+        goal_q: &[f64; NQ],
+    ) -> Option<(Trajectory, usize, usize, usize)> {
         let mut start = [0.0; 2 * NQ];
         let mut goal = [0.0; 2 * NQ];
         let mut lower = [0.0; 2 * NQ];
@@ -334,13 +392,20 @@ impl Expert {
             for j in 0..NQ {
                 let k = a * NQ + j;
                 start[k] = self.targets[a][j];
-                goal[k] = if a == arm { goal_q[j] } else { self.targets[a][j] };
+                goal[k] = if a == arm {
+                    goal_q[j]
+                } else {
+                    self.targets[a][j]
+                };
                 let (lo, hi) = if a != arm {
                     (start[k] - 1e-9, start[k] + 1e-9)
                 } else if self.scene.arm.is_limited(j) {
                     (self.scene.arm.lower[j], self.scene.arm.upper[j])
                 } else {
-                    (start[k].min(goal[k]) - std::f64::consts::PI, start[k].max(goal[k]) + std::f64::consts::PI)
+                    (
+                        start[k].min(goal[k]) - std::f64::consts::PI,
+                        start[k].max(goal[k]) + std::f64::consts::PI,
+                    )
                 };
                 lower[k] = lo;
                 upper[k] = hi;
@@ -368,12 +433,18 @@ impl Expert {
             amax[k] = self.options.max_acceleration;
         }
         let trajectory = Trajectory::new(&smooth, &vmax, &amax).ok()?;
-        Some((trajectory, result.iterations, result.nodes_start_tree + result.nodes_goal_tree, smooth.len()))
+        Some((
+            trajectory,
+            result.iterations,
+            result.nodes_start_tree + result.nodes_goal_tree,
+            smooth.len(),
+        ))
     }
 
     fn approach(&mut self, arm: usize, o: &Observed) {
         let goal = o.goal[arm];
-        let moved = (0..7).any(|c| (o.channels[c] - self.plan_channels[c]).abs() > self.options.replan_threshold);
+        let moved = (0..7)
+            .any(|c| (o.channels[c] - self.plan_channels[c]).abs() > self.options.replan_threshold);
         let replan = match &self.phase[arm] {
             Phase::Hold => true,
             Phase::Follow { goal: g, .. } => moved || (g - goal).norm() > 0.03,
@@ -383,11 +454,34 @@ impl Expert {
             self.sync_scene(o);
             self.plan_channels = o.channels;
             let t0 = Instant::now();
-            let mut record = PlanRecord { stage: o.stage.number(), arm, success: false, time_s: 0.0, iterations: 0, nodes: 0, waypoints: 0, duration_s: 0.0 };
+            let mut record = PlanRecord {
+                stage: o.stage.number(),
+                arm,
+                success: false,
+                time_s: 0.0,
+                iterations: 0,
+                nodes: 0,
+                waypoints: 0,
+                duration_s: 0.0,
+            };
             if let Some((q_pre, pregrasp, rot)) = self.pregrasp_ik(arm, &goal) {
-                if let Some((trajectory, iterations, nodes, waypoints)) = self.plan_to(arm, &q_pre) {
-                    record = PlanRecord { success: true, iterations, nodes, waypoints, duration_s: trajectory.duration(), ..record };
-                    self.phase[arm] = Phase::Follow { trajectory, t: 0.0, pregrasp, goal, rot };
+                if let Some((trajectory, iterations, nodes, waypoints)) = self.plan_to(arm, &q_pre)
+                {
+                    record = PlanRecord {
+                        success: true,
+                        iterations,
+                        nodes,
+                        waypoints,
+                        duration_s: trajectory.duration(),
+                        ..record
+                    };
+                    self.phase[arm] = Phase::Follow {
+                        trajectory,
+                        t: 0.0,
+                        pregrasp,
+                        goal,
+                        rot,
+                    };
                 }
             }
             record.time_s = t0.elapsed().as_secs_f64();
@@ -396,14 +490,25 @@ impl Expert {
         let dt = self.control_dt;
         match &mut self.phase[arm] {
             Phase::Hold | Phase::Close => {}
-            Phase::Follow { trajectory, t, pregrasp, goal, rot } => {
+            Phase::Follow {
+                trajectory,
+                t,
+                pregrasp,
+                goal,
+                rot,
+            } => {
                 *t += dt;
                 let mut q = [0.0; 2 * NQ];
                 let mut qd = [0.0; 2 * NQ];
                 trajectory.sample(*t, &mut q, &mut qd);
                 self.targets[arm].copy_from_slice(&q[arm * NQ..(arm + 1) * NQ]);
                 if *t >= trajectory.duration() + 0.2 {
-                    self.phase[arm] = Phase::Descend { from: *pregrasp, to: *goal, rot: *rot, t: 0.0 };
+                    self.phase[arm] = Phase::Descend {
+                        from: *pregrasp,
+                        to: *goal,
+                        rot: *rot,
+                        t: 0.0,
+                    };
                 }
             }
             Phase::Descend { from, to, rot, t } => {
@@ -433,11 +538,16 @@ impl Expert {
         if let Some(r) = self.grasp_rot[0] {
             return r;
         }
-        let undo = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -std::f64::consts::PI * s_now);
+        let undo =
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -std::f64::consts::PI * s_now);
         let r = undo * o.tool_rot[0];
         let g = grasp_orientation();
         let flip = g * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI);
-        let pick = if r.angle_to(&g) <= r.angle_to(&flip) { g } else { flip };
+        let pick = if r.angle_to(&g) <= r.angle_to(&flip) {
+            g
+        } else {
+            flip
+        };
         self.grasp_rot[0] = Some(pick);
         pick
     }
@@ -460,16 +570,31 @@ impl Expert {
         let _ = self.scene.set_avatar(&o.channels);
         // Redundancy: first slide along the self-motion manifold away from the joint limits, then
         // solve the new tracing point from there.
-        let seed = null_space_limit_step(&self.scene.arm, &mut self.arm_data, &self.targets[0], self.options.null_space_step);
+        let seed = null_space_limit_step(
+            &self.scene.arm,
+            &mut self.arm_data,
+            &self.targets[0],
+            self.options.null_space_step,
+        );
         // Position first: the orientation schedule advances only as far as the arm can follow
         // smoothly (no joint jumping more than `max_joint_jump` in one control step); where it cannot,
         // the orientation waits and catches up later.
         let s_prev = self.trace_s.unwrap_or(s_goal);
         let step = 0.5 * (s_goal - s_prev);
         let mut best: Option<([f64; NQ], f64, f64)> = None;
-        for s in [s_goal, s_prev + step, s_prev + 0.5 * step, s_prev, s_prev - 0.03, s_prev + 0.03] {
-            let rot = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI * s) * base_rot;
-            let Some(q) = self.ik_world(0, &point, &rot, &seed, 0) else { continue };
+        for s in [
+            s_goal,
+            s_prev + step,
+            s_prev + 0.5 * step,
+            s_prev,
+            s_prev - 0.03,
+            s_prev + 0.03,
+        ] {
+            let rot = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI * s)
+                * base_rot;
+            let Some(q) = self.ik_world(0, &point, &rot, &seed, 0) else {
+                continue;
+            };
             let jump = (0..NQ).map(|j| (q[j] - seed[j]).abs()).fold(0.0, f64::max);
             let cost = (jump - self.options.max_joint_jump).max(0.0) * 100.0 + (s - s_goal).abs();
             if best.is_none_or(|b| cost < b.2) {
@@ -488,9 +613,24 @@ impl Expert {
                 // No orientation of the schedule is reachable smoothly: keep the gripper on the hand's
                 // path with position-only IK (the grasp is a point attachment), orientation free.
                 let base = self.scene.world_from_base(0);
-                let target = base.inverse() * Isometry3::from_parts(Translation3::from(point.coords), UnitQuaternion::identity());
-                let options = IkOptions { max_restarts: 0, position_only: true, ..IkOptions::default() };
-                let r = solve_ik(&self.scene.arm, &mut self.ik, &target, &seed, &options, &mut self.rng);
+                let target = base.inverse()
+                    * Isometry3::from_parts(
+                        Translation3::from(point.coords),
+                        UnitQuaternion::identity(),
+                    );
+                let options = IkOptions {
+                    max_restarts: 0,
+                    position_only: true,
+                    ..IkOptions::default()
+                };
+                let r = solve_ik(
+                    &self.scene.arm,
+                    &mut self.ik,
+                    &target,
+                    &seed,
+                    &options,
+                    &mut self.rng,
+                );
                 if r.success {
                     self.targets[0] = unwrap_to(&seed, &r.q, |j| self.scene.arm.is_limited(j));
                 } else if let Some((q, s, _)) = best {
@@ -509,7 +649,8 @@ impl Expert {
             match self.mode {
                 ControlMode::JointDelta => {
                     for j in 0..NQ {
-                        ch[j] = ((self.targets[a][j] - o.joint_target[a][j]) / self.max_joint_delta).clamp(-1.0, 1.0) as f32;
+                        ch[j] = ((self.targets[a][j] - o.joint_target[a][j]) / self.max_joint_delta)
+                            .clamp(-1.0, 1.0) as f32;
                     }
                 }
                 ControlMode::JointPosition => {
@@ -531,9 +672,26 @@ impl Expert {
                         linear_acceleration: r * Vector3::new(0.0, 0.0, lift_acc),
                         ..BaseMotion::fixed(r * GRAVITY)
                     };
-                    let ff = *rnea(&self.scene.arm, &mut self.arm_data, &q, &o.qd[a], &[0.0; NQ], &base);
+                    let ff = *rnea(
+                        &self.scene.arm,
+                        &mut self.arm_data,
+                        &q,
+                        &o.qd[a],
+                        &[0.0; NQ],
+                        &base,
+                    );
                     let mut tau = [0.0; NQ];
-                    let _ = cascade_pid(&self.pid_gains, &mut self.pid[a], &self.targets[a], None, &q, self.control_dt, Some(&ff), &self.torque_limit, &mut tau);
+                    let _ = cascade_pid(
+                        &self.pid_gains,
+                        &mut self.pid[a],
+                        &self.targets[a],
+                        None,
+                        &q,
+                        self.control_dt,
+                        Some(&ff),
+                        &self.torque_limit,
+                        &mut tau,
+                    );
                     for j in 0..NQ {
                         ch[j] = (tau[j] / self.torque_limit[j]).clamp(-1.0, 1.0) as f32;
                     }

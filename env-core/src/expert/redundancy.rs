@@ -11,13 +11,20 @@ use crate::model::{ArmModel, NQ};
 
 /// Moves `q` along the Jacobian's null space down the gradient of `Σ ((q_j − mid_j) / half_range_j)²`
 /// over the limited joints, by at most `max_step` rad per joint. Returns the new configuration.
-pub fn null_space_limit_step(model: &ArmModel, data: &mut ArmData, q: &[f64; NQ], max_step: f64) -> [f64; NQ] {
+pub fn null_space_limit_step(
+    model: &ArmModel,
+    data: &mut ArmData,
+    q: &[f64; NQ],
+    max_step: f64,
+) -> [f64; NQ] {
     forward_kinematics(model, data, q);
     tool_jacobian(model, data);
     let j: SMatrix<f64, 6, NQ> = data.jacobian;
     let damping = 1e-4;
     let jjt = j * j.transpose() + SMatrix::<f64, 6, 6>::identity() * damping;
-    let Some(chol) = jjt.cholesky() else { return *q };
+    let Some(chol) = jjt.cholesky() else {
+        return *q;
+    };
     let mut grad = SVector::<f64, NQ>::zeros();
     for k in 0..NQ {
         if model.is_limited(k) {

@@ -3,12 +3,16 @@
 
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 
-use crate::collision::{any_within, CollisionData, CollisionModel, GeomDesc, GroupMask, PairFilter};
+use crate::collision::{
+    any_within, CollisionData, CollisionModel, GeomDesc, GroupMask, PairFilter,
+};
 use crate::dynamics::{forward_kinematics, ArmData};
 use crate::error::Result;
 use crate::model::{ArmModel, NQ};
 use crate::scene::avatar::{AvatarData, AvatarModel, Channels, Side};
-use crate::scene::collision_world::{build_collision_world_with, finger_width, update_arm_geoms, update_world_geoms, SceneGeoms};
+use crate::scene::collision_world::{
+    build_collision_world_with, finger_width, update_arm_geoms, update_world_geoms, SceneGeoms,
+};
 use crate::scene::tube::{TubeModel, TubeState};
 
 /// Safety margin of the planner's validity check (m): every arm geom keeps this far from the human,
@@ -77,14 +81,32 @@ impl PlanningScene {
         for (arm, side) in [(0, Side::MAIN), (1, Side::SECONDARY)] {
             self.world_from_base[arm] = self.avatar_data.world_from_mount(side);
         }
-        update_world_geoms(&self.collision, &self.geoms, &mut self.data, &self.avatar_data, &self.tube);
+        update_world_geoms(
+            &self.collision,
+            &self.geoms,
+            &mut self.data,
+            &self.avatar_data,
+            &self.tube,
+        );
         Ok(())
     }
 
     /// Places the tube (an obstacle, except for the gripper that holds it).
     pub fn set_tube(&mut self, position: Point3<f64>, orientation: UnitQuaternion<f64>) {
-        self.tube = TubeState { position, orientation, linear_velocity: Vector3::zeros(), angular_velocity: Vector3::zeros(), asleep: true };
-        update_world_geoms(&self.collision, &self.geoms, &mut self.data, &self.avatar_data, &self.tube);
+        self.tube = TubeState {
+            position,
+            orientation,
+            linear_velocity: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+            asleep: true,
+        };
+        update_world_geoms(
+            &self.collision,
+            &self.geoms,
+            &mut self.data,
+            &self.avatar_data,
+            &self.tube,
+        );
     }
 
     /// Removes the tube from the scene.
@@ -100,10 +122,20 @@ impl PlanningScene {
             self.holding = holding;
             for arm in 0..2 {
                 for &f in &self.geoms.fingers[arm] {
-                    let _ = self.data.set_pair_enabled(&self.collision, f, self.geoms.tube, !holding[arm]);
+                    let _ = self.data.set_pair_enabled(
+                        &self.collision,
+                        f,
+                        self.geoms.tube,
+                        !holding[arm],
+                    );
                 }
                 if let Some(&(palm, _)) = self.geoms.arm_links[arm].last() {
-                    let _ = self.data.set_pair_enabled(&self.collision, palm, self.geoms.tube, !holding[arm]);
+                    let _ = self.data.set_pair_enabled(
+                        &self.collision,
+                        palm,
+                        self.geoms.tube,
+                        !holding[arm],
+                    );
                 }
             }
         }
@@ -118,12 +150,25 @@ impl PlanningScene {
     pub fn is_valid(&mut self, q: &[f64]) -> bool {
         self.checks += 1;
         for arm in 0..2 {
-            let qa: &[f64; NQ] = q[arm * NQ..(arm + 1) * NQ].try_into().expect("14-D configuration");
+            let qa: &[f64; NQ] = q[arm * NQ..(arm + 1) * NQ]
+                .try_into()
+                .expect("14-D configuration");
             forward_kinematics(&self.arm, &mut self.arm_data[arm], qa);
             let w = finger_width(self.gripper[arm], self.holding[arm], self.tube_model.radius);
-            update_arm_geoms(&self.collision, &self.geoms, &mut self.data, arm, &self.world_from_base[arm], &self.arm_data[arm], w);
+            update_arm_geoms(
+                &self.collision,
+                &self.geoms,
+                &mut self.data,
+                arm,
+                &self.world_from_base[arm],
+                &self.arm_data[arm],
+                w,
+            );
         }
-        let filter = PairFilter { a: GroupMask::ARMS, b: GroupMask::ALL };
+        let filter = PairFilter {
+            a: GroupMask::ARMS,
+            b: GroupMask::ALL,
+        };
         any_within(&self.collision, &mut self.data, self.margin, &filter).is_none()
     }
 
@@ -132,7 +177,10 @@ impl PlanningScene {
         if self.is_valid(q) {
             return None;
         }
-        let filter = PairFilter { a: GroupMask::ARMS, b: GroupMask::ALL };
+        let filter = PairFilter {
+            a: GroupMask::ARMS,
+            b: GroupMask::ALL,
+        };
         let (a, b) = any_within(&self.collision, &mut self.data, self.margin, &filter)?;
         let g = self.collision.geoms();
         Some((g[a].name.clone(), g[b].name.clone()))
@@ -140,7 +188,8 @@ impl PlanningScene {
 
     /// Whether `q` is valid and within the joint limits.
     pub fn is_valid_within_limits(&mut self, q: &[f64]) -> bool {
-        let inside = (0..2 * NQ).all(|k| q[k] >= self.arm.lower[k % NQ] && q[k] <= self.arm.upper[k % NQ]);
+        let inside =
+            (0..2 * NQ).all(|k| q[k] >= self.arm.lower[k % NQ] && q[k] <= self.arm.upper[k % NQ]);
         inside && self.is_valid(q)
     }
 }

@@ -13,14 +13,14 @@
 
 use rand::Rng;
 
+use super::extend::{Extend, Stepper};
 use super::options::PlannerOptions;
 use super::result::PlanResult;
-use super::extend::{Extend, Stepper};
 use super::rrt_connect::rrt_connect;
 use super::rrt_connect::TREE_CAPACITY;
-use super::tree::Tree;
 use super::sampler::BoxSampler;
 use super::space::Space;
+use super::tree::Tree;
 
 /// Runs goal-directional RRT-Connect. Start and goal are already validated and known free.
 pub(crate) fn goal_directional_rrt_connect<R: Rng + ?Sized>(
@@ -52,15 +52,29 @@ fn adaptive<R: Rng + ?Sized>(
     let dim = start.len();
     let mut start_tree = Tree::new(start, TREE_CAPACITY);
     let mut goal_tree = Tree::new(goal, TREE_CAPACITY);
-    let mut stepper = Stepper::new(dim, options.step_size, options.edge_resolution, options.connect_tolerance);
+    let mut stepper = Stepper::new(
+        dim,
+        options.step_size,
+        options.edge_resolution,
+        options.connect_tolerance,
+    );
     let mut q_rand = vec![0.0; dim];
-    let max_width = space.upper().iter().zip(space.lower()).map(|(u, l)| u - l).fold(0.0, f64::max);
+    let max_width = space
+        .upper()
+        .iter()
+        .zip(space.lower())
+        .map(|(u, l)| u - l)
+        .fold(0.0, f64::max);
     let mut half_width = options.sample_area_half_width;
     let mut area = BoxSampler::around(goal, half_width, space);
     let whole = BoxSampler::whole(space);
     let mut a_is_start = true;
     for iteration in 1..=options.max_iterations {
-        let (tree_a, tree_b) = if a_is_start { (&mut start_tree, &mut goal_tree) } else { (&mut goal_tree, &mut start_tree) };
+        let (tree_a, tree_b) = if a_is_start {
+            (&mut start_tree, &mut goal_tree)
+        } else {
+            (&mut goal_tree, &mut start_tree)
+        };
         if options.goal_bias > 0.0 && rng.random::<f64>() < options.goal_bias {
             q_rand.copy_from_slice(tree_b.root());
         } else if a_is_start {

@@ -44,7 +44,10 @@ pub fn capsule_between(a: &Vector3<f64>, b: &Vector3<f64>) -> (Isometry3<f64>, f
     } else {
         UnitQuaternion::identity()
     };
-    (Isometry3::from_parts(Translation3::from((a + b) * 0.5), rot), 0.5 * len)
+    (
+        Isometry3::from_parts(Translation3::from((a + b) * 0.5), rot),
+        0.5 * len,
+    )
 }
 
 /// Indices of the scene's geoms in the collision model.
@@ -67,7 +70,11 @@ pub struct SceneGeoms {
 }
 
 /// Builds the scene's collision model.
-pub fn build_collision_world(arm: &ArmModel, avatar: &AvatarModel, tube: &TubeModel) -> Result<(CollisionModel, SceneGeoms)> {
+pub fn build_collision_world(
+    arm: &ArmModel,
+    avatar: &AvatarModel,
+    tube: &TubeModel,
+) -> Result<(CollisionModel, SceneGeoms)> {
     build_collision_world_with(arm, avatar, tube, &[])
 }
 
@@ -92,9 +99,17 @@ pub fn build_collision_world_with(
             GeomRole::Support => continue,
         };
         let shape = match g.shape {
-            GeomShape::Capsule { radius, half_length } => Shape::Capsule { half_length, radius },
+            GeomShape::Capsule {
+                radius,
+                half_length,
+            } => Shape::Capsule {
+                half_length,
+                radius,
+            },
             GeomShape::Sphere { radius } => Shape::Sphere { radius },
-            GeomShape::Box { half_extents } => Shape::Cuboid { half_extents: Vector3::from(half_extents) },
+            GeomShape::Box { half_extents } => Shape::Cuboid {
+                half_extents: Vector3::from(half_extents),
+            },
         };
         if group == Group::Obstacle {
             bag.push(geoms.len());
@@ -115,21 +130,48 @@ pub fn build_collision_world_with(
                 }
             }
             arm_links[side].push((index, c.frame));
-            geoms.push(GeomDesc::new(format!("{prefix}/capsule_{k}"), group, Shape::Capsule { half_length, radius: c.radius }).with_offset(offset));
+            geoms.push(
+                GeomDesc::new(
+                    format!("{prefix}/capsule_{k}"),
+                    group,
+                    Shape::Capsule {
+                        half_length,
+                        radius: c.radius,
+                    },
+                )
+                .with_offset(offset),
+            );
         }
         for (f, name) in ["finger_a", "finger_b"].iter().enumerate() {
             fingers[side][f] = geoms.len();
             let half_length = 0.5 * (FINGER_Z[1] - FINGER_Z[0]);
-            geoms.push(GeomDesc::new(format!("{prefix}/{name}"), group, Shape::Capsule { half_length, radius: FINGER_RADIUS }));
+            geoms.push(GeomDesc::new(
+                format!("{prefix}/{name}"),
+                group,
+                Shape::Capsule {
+                    half_length,
+                    radius: FINGER_RADIUS,
+                },
+            ));
         }
     }
     let tube_index = geoms.len();
-    geoms.push(GeomDesc::new("tube", Group::Tube, Shape::Capsule { half_length: 0.5 * tube.length, radius: tube.radius }));
+    geoms.push(GeomDesc::new(
+        "tube",
+        Group::Tube,
+        Shape::Capsule {
+            half_length: 0.5 * tube.length,
+            radius: tube.radius,
+        },
+    ));
     let floor = geoms.len();
     geoms.push(GeomDesc::new("floor", Group::Floor, Shape::HalfSpace));
     let first_obstacle = geoms.len();
     for o in obstacles {
-        geoms.push(GeomDesc { group: Group::Obstacle, ..o.clone() });
+        geoms.push(GeomDesc {
+            group: Group::Obstacle,
+            ..o.clone()
+        });
     }
     let rules = [
         (Group::MainArm, Group::SecondaryArm),
@@ -144,13 +186,27 @@ pub fn build_collision_world_with(
         (Group::Tube, Group::Avatar),
     ];
     let model = CollisionModel::with_rules(geoms, &rules, &excluded)?;
-    Ok((model, SceneGeoms { arm_links, fingers, avatar: avatar_geoms, tube: tube_index, floor, per_arm, obstacles: first_obstacle..first_obstacle + obstacles.len() }))
+    Ok((
+        model,
+        SceneGeoms {
+            arm_links,
+            fingers,
+            avatar: avatar_geoms,
+            tube: tube_index,
+            floor,
+            per_arm,
+            obstacles: first_obstacle..first_obstacle + obstacles.len(),
+        },
+    ))
 }
 
 /// Tube capsule pose: the capsule's z along the tube's x axis.
 pub fn tube_geom_pose(tube: &TubeState) -> Isometry3<f64> {
     let z_to_x = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::FRAC_PI_2);
-    Isometry3::from_parts(Translation3::from(tube.position.coords), tube.orientation * z_to_x)
+    Isometry3::from_parts(
+        Translation3::from(tube.position.coords),
+        tube.orientation * z_to_x,
+    )
 }
 
 /// Writes the world pose of one arm's geoms (links and fingers) from its forward kinematics.
@@ -166,7 +222,9 @@ pub fn update_arm_geoms(
     for &(gi, frame) in &geoms.arm_links[side] {
         let link = Isometry3::from_parts(
             Translation3::from(arm_data.base_p_link[frame]),
-            UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(arm_data.base_r_link[frame])),
+            UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(
+                arm_data.base_r_link[frame],
+            )),
         );
         let pose = world_from_base * link * model.geoms()[gi].frame_from_geom;
         let _ = data.set_world_from_geom(model, gi, &pose);
@@ -180,7 +238,13 @@ pub fn update_arm_geoms(
 }
 
 /// Writes the avatar's, tube's and floor's geom poses.
-pub fn update_world_geoms(model: &CollisionModel, geoms: &SceneGeoms, data: &mut CollisionData, avatar: &AvatarData, tube: &TubeState) {
+pub fn update_world_geoms(
+    model: &CollisionModel,
+    geoms: &SceneGeoms,
+    data: &mut CollisionData,
+    avatar: &AvatarData,
+    tube: &TubeState,
+) {
     for &(gi, ai) in &geoms.avatar {
         let _ = data.set_world_from_geom(model, gi, &avatar.world_from_geom[ai]);
     }

@@ -27,7 +27,12 @@ pub enum Holder {
 
 impl Holder {
     /// All holders in index order.
-    pub const ALL: [Holder; 4] = [Holder::RightHand, Holder::LeftHand, Holder::MainGripper, Holder::SecondaryGripper];
+    pub const ALL: [Holder; 4] = [
+        Holder::RightHand,
+        Holder::LeftHand,
+        Holder::MainGripper,
+        Holder::SecondaryGripper,
+    ];
 
     /// Short name used in observation layouts and info dicts.
     pub fn name(self) -> &'static str {
@@ -122,8 +127,13 @@ pub fn update_grasp(
             *slot = None;
             false
         }
-        (true, false) if distance_to_axis(tube_model, tube, holder_point) <= grasp.capture_distance => {
-            *slot = Some(Grasp { arc: tube.closest_arc(tube_model, holder_point), force: Vector3::zeros() });
+        (true, false)
+            if distance_to_axis(tube_model, tube, holder_point) <= grasp.capture_distance =>
+        {
+            *slot = Some(Grasp {
+                arc: tube.closest_arc(tube_model, holder_point),
+                force: Vector3::zeros(),
+            });
             true
         }
         _ => false,
@@ -143,7 +153,9 @@ pub fn grasp_force(
     holder_velocity: &Vector3<f64>,
     load: &mut TubeLoad,
 ) -> Vector3<f64> {
-    let Some(g) = slot.as_mut() else { return Vector3::zeros() };
+    let Some(g) = slot.as_mut() else {
+        return Vector3::zeros();
+    };
     let (k, c) = match holder {
         Holder::RightHand | Holder::LeftHand => (grasp.hand_stiffness, grasp.hand_damping),
         _ => (grasp.gripper_stiffness, grasp.gripper_damping),

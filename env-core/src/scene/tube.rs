@@ -123,7 +123,9 @@ impl TubeState {
 
     /// Arc coordinate of the axis point closest to `p`, clamped to the tube's extent.
     pub fn closest_arc(&self, model: &TubeModel, p: &Point3<f64>) -> f64 {
-        (p - self.position).dot(&self.axis()).clamp(-0.5 * model.length, 0.5 * model.length)
+        (p - self.position)
+            .dot(&self.axis())
+            .clamp(-0.5 * model.length, 0.5 * model.length)
     }
 
     /// Tilt of the axis from horizontal (rad).
@@ -160,13 +162,21 @@ pub fn floor_contact(model: &TubeModel, state: &TubeState, load: &mut TubeLoad) 
         let down = Vector3::new(0.0, 0.0, -1.0);
         let perp = down - axis * down.dot(&axis);
         let n = perp.norm();
-        let rim = if n > 1e-9 { centre + perp * (model.radius / n) } else { centre };
+        let rim = if n > 1e-9 {
+            centre + perp * (model.radius / n)
+        } else {
+            centre
+        };
         let depth = -rim.z;
         if depth > 0.0 {
             touching = true;
             let v = state.point_velocity(&rim);
             let normal = (model.floor_stiffness * depth - model.floor_damping * v.z).max(0.0);
-            let tangential = Vector3::new(-model.floor_friction * v.x, -model.floor_friction * v.y, 0.0);
+            let tangential = Vector3::new(
+                -model.floor_friction * v.x,
+                -model.floor_friction * v.y,
+                0.0,
+            );
             load.add_at(state, &(Vector3::new(0.0, 0.0, normal) + tangential), &rim);
         }
     }
@@ -176,7 +186,15 @@ pub fn floor_contact(model: &TubeModel, state: &TubeState, load: &mut TubeLoad) 
 /// Advances the tube by `dt` under gravity `g` plus `load` (semi-implicit Euler; the orientation is
 /// integrated with the exponential map). `held` wakes a sleeping tube; an unheld tube on the floor
 /// that has come to rest falls asleep.
-pub fn step_tube(model: &TubeModel, state: &mut TubeState, load: &TubeLoad, g: &Vector3<f64>, held: bool, on_floor: bool, dt: f64) {
+pub fn step_tube(
+    model: &TubeModel,
+    state: &mut TubeState,
+    load: &TubeLoad,
+    g: &Vector3<f64>,
+    held: bool,
+    on_floor: bool,
+    dt: f64,
+) {
     if state.asleep {
         if !held {
             return;
@@ -191,12 +209,15 @@ pub fn step_tube(model: &TubeModel, state: &mut TubeState, load: &TubeLoad, g: &
     let roll_rate = state.angular_velocity.dot(&axis);
     let moment = load.moment - axis * (model.roll_damping * roll_rate);
     // Euler's equations in the world frame: I ω̇ = τ − ω × I ω.
-    let gyro = state.angular_velocity.cross(&(inertia * state.angular_velocity));
+    let gyro = state
+        .angular_velocity
+        .cross(&(inertia * state.angular_velocity));
     let alpha = inertia.try_inverse().unwrap_or_else(Matrix3::zeros) * (moment - gyro);
     state.linear_velocity += dt * (load.force / model.mass + g);
     state.angular_velocity += dt * alpha;
     state.position += dt * state.linear_velocity;
-    state.orientation = UnitQuaternion::from_scaled_axis(state.angular_velocity * dt) * state.orientation;
+    state.orientation =
+        UnitQuaternion::from_scaled_axis(state.angular_velocity * dt) * state.orientation;
     if !held
         && on_floor
         && state.linear_velocity.norm() < model.sleep_speed

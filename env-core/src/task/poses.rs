@@ -19,7 +19,8 @@ pub fn grasp_orientation() -> UnitQuaternion<f64> {
 /// Tool orientation interpolated from the grasp pose (`s = 0`) to the hold pose (`s = 1`): the slerp
 /// along the rotation about the tube axis, `R_grasp · Rx(π s)`.
 pub fn tracing_orientation(s: f64) -> UnitQuaternion<f64> {
-    let r = grasp_orientation().to_rotation_matrix().into_inner() * rot_x(std::f64::consts::PI * s.clamp(0.0, 1.0));
+    let r = grasp_orientation().to_rotation_matrix().into_inner()
+        * rot_x(std::f64::consts::PI * s.clamp(0.0, 1.0));
     UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r))
 }
 

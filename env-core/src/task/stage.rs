@@ -36,8 +36,16 @@ pub enum Stage {
 
 impl Stage {
     /// All stages in order.
-    pub const ALL: [Stage; 8] =
-        [Stage::Squat, Stage::Grasp, Stage::Stand, Stage::Raise, Stage::Exchange, Stage::Carry, Stage::Secure, Stage::Install];
+    pub const ALL: [Stage; 8] = [
+        Stage::Squat,
+        Stage::Grasp,
+        Stage::Stand,
+        Stage::Raise,
+        Stage::Exchange,
+        Stage::Carry,
+        Stage::Secure,
+        Stage::Install,
+    ];
 
     /// 1-based stage number as in the study.
     pub fn number(self) -> usize {
@@ -81,7 +89,10 @@ impl Stage {
 
     /// Whether the main arm traces the carrying hand in this stage (stages 3–6).
     pub fn is_tracing(self) -> bool {
-        matches!(self, Stage::Stand | Stage::Raise | Stage::Exchange | Stage::Carry)
+        matches!(
+            self,
+            Stage::Stand | Stage::Raise | Stage::Exchange | Stage::Carry
+        )
     }
 }
 

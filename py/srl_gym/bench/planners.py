@@ -19,7 +19,11 @@ STUDY = {
     "rrt_connect": {"mean_time_s": 9.57, "nodes": "133/143", "success": 100.0},
     "gd_rrt_connect": {"mean_time_s": 5.95, "nodes": "95/93", "success": 100.0},
 }
-NAMES = {"hybrid_rrt": "Hybrid RRT", "rrt_connect": "RRT-Connect", "gd_rrt_connect": "goal-directional RRT-Connect"}
+NAMES = {
+    "hybrid_rrt": "Hybrid RRT",
+    "rrt_connect": "RRT-Connect",
+    "gd_rrt_connect": "goal-directional RRT-Connect",
+}
 
 
 def run(runs: int, max_iterations: int = 2000) -> dict[str, Any]:
@@ -45,14 +49,22 @@ def run(runs: int, max_iterations: int = 2000) -> dict[str, Any]:
 
 def print_table(result: dict[str, Any]) -> None:
     """Prints the table next to the study's numbers."""
-    head = f"{'method':<30} {'success':>8} {'mean time':>10} {'median time':>12} {'search (median)':>16} {'nodes main/sec':>15} | {'study: time':>11} {'nodes':>8} {'success':>8}"
+    head = (
+        f"{'method':<30} {'success':>8} {'mean time':>10} {'median time':>12} {'search (median)':>16} "
+        f"{'nodes main/sec':>15} | {'study: time':>11} {'nodes':>8} {'success':>8}"
+    )
     print(head)
     print("-" * len(head))
     for m, r in result["methods"].items():
         s = STUDY[m]
-        nodes = f"{r['mean_nodes_main']:.0f}/{r['mean_nodes_secondary']:.0f}" if r["mean_nodes_main"] is not None else "-"
+        nodes = (
+            f"{r['mean_nodes_main']:.0f}/{r['mean_nodes_secondary']:.0f}"
+            if r["mean_nodes_main"] is not None
+            else "-"
+        )
         print(
-            f"{NAMES[m]:<30} {r['success_pct']:>7.0f}% {1000 * r['mean_time_s']:>8.2f}ms {1000 * r['median_time_s']:>10.2f}ms "
-            f"{1000 * r['median_search_time_s']:>14.2f}ms {nodes:>15} | {s['mean_time_s']:>10.2f}s {s['nodes']:>8} {s['success']:>7.1f}%"
+            f"{NAMES[m]:<30} {r['success_pct']:>7.0f}% {1000 * r['mean_time_s']:>8.2f}ms "
+            f"{1000 * r['median_time_s']:>10.2f}ms {1000 * r['median_search_time_s']:>14.2f}ms {nodes:>15} | "
+            f"{s['mean_time_s']:>10.2f}s {s['nodes']:>8} {s['success']:>7.1f}%"
         )
     print(f"({result['runs']} seeded runs per method, success within {result['max_iterations']} iterations)")

@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 pub(crate) const NO_HINT: usize = usize::MAX;
 
 /// Poses, caches, masks and results of one collision world (see the module docs).
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct CollisionData {
     /// Pose of each geom in the world (`n_geoms`), set by the caller.
     world_from_geom: Vec<Isometry3<f64>>,
@@ -43,6 +43,33 @@ pub struct CollisionData {
     pub(crate) scratch: Vec<u32>,
     /// Result buffer of `contacts` (capacity `n_pairs`, never reallocated).
     pub(crate) contacts: Vec<DistanceReport>,
+}
+
+/// A clone keeps the query buffers' full capacity, so a cloned world's queries stay allocation-free.
+impl Clone for CollisionData {
+    fn clone(&self) -> Self {
+        let with_capacity = |v: &Vec<u32>| {
+            let mut out = Vec::with_capacity(v.capacity());
+            out.extend_from_slice(v);
+            out
+        };
+        let mut contacts = Vec::with_capacity(self.contacts.capacity());
+        contacts.extend_from_slice(&self.contacts);
+        Self {
+            world_from_geom: self.world_from_geom.clone(),
+            geom_world: self.geom_world.clone(),
+            geom_bound_centre: self.geom_bound_centre.clone(),
+            geom_motion: self.geom_motion.clone(),
+            pair_key: self.pair_key.clone(),
+            geom_enabled: self.geom_enabled.clone(),
+            pair_enabled: self.pair_enabled.clone(),
+            pair_active: self.pair_active.clone(),
+            hint_min: self.hint_min,
+            hint_hit: self.hint_hit,
+            scratch: with_capacity(&self.scratch),
+            contacts,
+        }
+    }
 }
 
 impl CollisionData {

@@ -238,6 +238,7 @@ pub fn initial_state(
         Stage::Grasp | Stage::Stand => {
             state.hand_closed[0] = true;
             state.grasps.slots[Holder::RightHand as usize] = Some(Grasp {
+                offset: nalgebra::Vector3::zeros(),
                 arc: state.tube.closest_arc(&config.tube, &right),
                 force: Default::default(),
             });
@@ -249,6 +250,7 @@ pub fn initial_state(
             };
             state.hand_closed[0] = true;
             state.grasps.slots[Holder::RightHand as usize] = Some(Grasp {
+                offset: nalgebra::Vector3::zeros(),
                 arc: RIGHT_HAND_ARC,
                 force: Default::default(),
             });
@@ -257,6 +259,7 @@ pub fn initial_state(
             state.tube = tube_raised;
             state.hand_closed[1] = true;
             state.grasps.slots[Holder::LeftHand as usize] = Some(Grasp {
+                offset: nalgebra::Vector3::zeros(),
                 arc: left_arc,
                 force: Default::default(),
             });
@@ -268,6 +271,7 @@ pub fn initial_state(
             };
             state.hand_closed[1] = true;
             state.grasps.slots[Holder::LeftHand as usize] = Some(Grasp {
+                offset: nalgebra::Vector3::zeros(),
                 arc: left_arc,
                 force: Default::default(),
             });
@@ -300,6 +304,7 @@ pub fn initial_state(
             &mut rng,
         )?;
         state.grasps.slots[Holder::MainGripper as usize] = Some(Grasp {
+            offset: nalgebra::Vector3::zeros(),
             arc: main_arc,
             force: Default::default(),
         });
@@ -320,6 +325,7 @@ pub fn initial_state(
             &mut rng,
         )?;
         state.grasps.slots[Holder::SecondaryGripper as usize] = Some(Grasp {
+            offset: nalgebra::Vector3::zeros(),
             arc,
             force: Default::default(),
         });

@@ -331,6 +331,7 @@ pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig)
             &mut state.grasps.slots[i],
             &p,
             closed,
+            matches!(h, Holder::RightHand | Holder::LeftHand),
         );
         let v = (p - state.holder_prev[i]) / dt;
         holder_force[i] = grasp_force(

@@ -80,6 +80,10 @@ impl Default for GraspModel {
 pub struct Grasp {
     /// Arc coordinate of the anchor on the tube axis (m from the centre).
     pub arc: f64,
+    /// Rest offset of the holder point from the axis anchor, in the tube's body frame (m): a hand
+    /// wraps the tube where it closes (no pull toward the axis); a gripper centres it (zero).
+    #[serde(default)]
+    pub offset: Vector3<f64>,
     /// Last force on the tube from this grasp (world, N); the holder feels the opposite.
     pub force: Vector3<f64>,
 }
@@ -113,7 +117,8 @@ pub fn distance_to_axis(model: &TubeModel, tube: &TubeState, p: &Point3<f64>) ->
 }
 
 /// Updates one holder's grasp from its closing command: captures when `closed` and within reach,
-/// releases when open. Returns `true` if a new grasp was made.
+/// releases when open. A hand (`keep_offset`) keeps its offset from the axis as the grasp's rest
+/// offset; a gripper centres the tube. Returns `true` if a new grasp was made.
 pub fn update_grasp(
     grasp: &GraspModel,
     tube_model: &TubeModel,
@@ -121,6 +126,7 @@ pub fn update_grasp(
     slot: &mut Option<Grasp>,
     holder_point: &Point3<f64>,
     closed: bool,
+    keep_offset: bool,
 ) -> bool {
     match (closed, slot.is_some()) {
         (false, true) => {
@@ -130,8 +136,15 @@ pub fn update_grasp(
         (true, false)
             if distance_to_axis(tube_model, tube, holder_point) <= grasp.capture_distance =>
         {
+            let arc = tube.closest_arc(tube_model, holder_point);
+            let offset = if keep_offset {
+                tube.orientation.inverse() * (holder_point - tube.axis_point(arc))
+            } else {
+                Vector3::zeros()
+            };
             *slot = Some(Grasp {
-                arc: tube.closest_arc(tube_model, holder_point),
+                arc,
+                offset,
                 force: Vector3::zeros(),
             });
             true
@@ -160,7 +173,7 @@ pub fn grasp_force(
         Holder::RightHand | Holder::LeftHand => (grasp.hand_stiffness, grasp.hand_damping),
         _ => (grasp.gripper_stiffness, grasp.gripper_damping),
     };
-    let anchor = tube.axis_point(g.arc);
+    let anchor = tube.axis_point(g.arc) + tube.orientation * g.offset;
     let v_anchor = tube.point_velocity(&anchor);
     let f = k * (holder_point - anchor) + c * (holder_velocity - v_anchor);
     if f.norm() > grasp.break_force {

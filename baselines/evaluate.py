@@ -28,7 +28,8 @@ def label_of(policy: str) -> str:
         return policy
     cfg = Path(policy).resolve().parent / "config.json"
     if cfg.exists():
-        return json.loads(cfg.read_text())["algo"]
+        c = json.loads(cfg.read_text())
+        return c.get("label") or c["algo"]
     name = Path(policy).name.lower()
     return "sac" if "sac" in name else "ppo" if "ppo" in name else "model"
 

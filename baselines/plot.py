@@ -40,7 +40,7 @@ def find_runs(root: Path) -> list[tuple[str, str, Path]]:
             runs.append((cfg.parent.name, env, csvp))
     for csvp in sorted(root.glob("progress_*.csv")):
         name = csvp.stem.removeprefix("progress_")
-        m = re.match(r"(ppo|sac)_([a-z]+)_", name)
+        m = re.match(r"([a-z+-]+)_([a-z]+)_s\d+$", name)
         if m:
             runs.append((name, m.group(2), csvp))
     return runs
@@ -62,7 +62,7 @@ def plot(runs: list[tuple[str, str, Path]], out: Path) -> list[Path]:
             d = read_csv(p)
             if not d.get("timesteps"):
                 continue
-            style = "-" if name.startswith("ppo") else "--"
+            style = "--" if name.startswith("sac") else ":" if "shaped" in name else "-"
             ax1.plot(d["timesteps"], d["success_rate"], style, label=name)
             ax2.plot(d["timesteps"], d["mean_return"], style, label=name)
         ax1.set(xlabel="timesteps", ylabel="success rate (last 20 episodes)", ylim=(-0.05, 1.05),

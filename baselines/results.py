@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-ORDER = {"expert": 0, "ppo": 1, "sac": 2, "random": 3, "zero": 4}
+ORDER = {"expert": 0, "ppo": 1, "ppo-shaped": 2, "sac": 3, "random": 4, "zero": 5}
 ENV_ORDER = ["Reach", "Trace", "Secure", "Assembly"]
 
 

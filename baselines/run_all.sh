@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Reproduces baselines/results/ (the runs of baselines/README.md), two training processes at a time.
-#   bash baselines/run_all.sh            # every phase, in order (≈ 50 min on 2 cores)
+#   bash baselines/run_all.sh            # every phase, in order (≈ 52 min of training on 2 cores)
 #   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | report
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,19 +9,22 @@ RUNS=baselines/runs
 RES=baselines/results
 mkdir -p "$RUNS/logs" "$RES"
 
-train() {  # algo env-short env-id seed minutes
+train() {  # algo env-short env-id seed minutes [variant]   (variant: configs/<algo>_<env>_<variant>.json)
+  local name=$1 cfg=baselines/configs/$1_$2.json
+  if [ -n "${6:-}" ]; then name=$1-$6; cfg=baselines/configs/$1_$2_$6.json; fi
   $PY baselines/train.py --algo "$1" --env "$3" --seed "$4" --timesteps 50000000 --wall-minutes "$5" \
-    --out "$RUNS/$1_$2_s$4" > "$RUNS/logs/$1_$2_s$4.log" 2>&1
-  $PY baselines/evaluate.py --policy "$RUNS/$1_$2_s$4/final_model.zip" --env "$3" --episodes 20 \
-    --json "$RES/eval_$1_$2_s$4.json" > "$RUNS/logs/eval_$1_$2_s$4.txt"
+    --config "$cfg" --out "$RUNS/${name}_$2_s$4" > "$RUNS/logs/${name}_$2_s$4.log" 2>&1
+  $PY baselines/evaluate.py --policy "$RUNS/${name}_$2_s$4/final_model.zip" --env "$3" --episodes 20 \
+    --json "$RES/eval_${name}_$2_s$4.json" > "$RUNS/logs/eval_${name}_$2_s$4.txt"
 }
 
 phase() {
   case "$1" in
     reach)    train ppo reach srl_gym/Reach-v0 0 12 & train sac reach srl_gym/Reach-v0 0 12 & wait ;;
     trace)    train ppo trace srl_gym/Trace-v0 0 12 & train sac trace srl_gym/Trace-v0 0 12 & wait ;;
-    seeds)    train ppo reach srl_gym/Reach-v0 1 8 & train ppo reach srl_gym/Reach-v0 2 8 & wait ;;
-    assembly) train ppo reach srl_gym/Reach-v0 3 8 & train ppo assembly srl_gym/Assembly-v0 0 10 & wait ;;
+    seeds)    { train ppo reach srl_gym/Reach-v0 1 7; train ppo reach srl_gym/Reach-v0 2 7; } &
+              train ppo trace srl_gym/Trace-v0 0 12 shaped & wait ;;
+    assembly) train ppo assembly srl_gym/Assembly-v0 0 12 shaped & train ppo trace srl_gym/Trace-v0 1 12 shaped & wait ;;
     eval_ref)
       for env in Reach Trace Secure Assembly; do
         low=$(echo "$env" | tr A-Z a-z)

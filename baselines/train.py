@@ -44,6 +44,45 @@ def load_config(path: str | os.PathLike[str]) -> dict[str, Any]:
     return cfg
 
 
+def shape(venv, cfg: dict[str, Any]):
+    """Optional reward shaping on top of the (monitored) env, from the config's ``"shaping"`` block:
+
+    ``{"failure_penalty": F, "failure_penalty_per_remaining_step": K}`` subtracts ``F + K * (steps left)``
+    when an episode *terminates* without success (a failure such as ``main_grasp_lost``), so that ending
+    an episode early is never cheaper than staying in it. ``{"normalize_reward": true}`` adds SB3's
+    reward-only ``VecNormalize`` (observations untouched, so the saved model runs on the raw env).
+    The VecMonitor sits underneath: logged returns are always the env's own reward.
+    """
+    import numpy as np
+    from stable_baselines3.common.vec_env import VecEnvWrapper, VecNormalize
+
+    sh = cfg.get("shaping") or {}
+    fixed = float(sh.get("failure_penalty", 0.0))
+    per_step = float(sh.get("failure_penalty_per_remaining_step", 0.0))
+    if fixed or per_step:
+        horizon = int(venv.get_attr("spec")[0].max_episode_steps)
+
+        class FailurePenalty(VecEnvWrapper):
+            def reset(self):
+                self.t = np.zeros(self.num_envs, np.int64)
+                return self.venv.reset()
+
+            def step_wait(self):
+                obs, rew, dones, infos = self.venv.step_wait()
+                self.t += 1
+                for i in np.flatnonzero(dones):
+                    info = infos[i]
+                    if not info.get("is_success", False) and not info.get("TimeLimit.truncated", False):
+                        rew[i] -= fixed + per_step * max(horizon - int(self.t[i]), 0)
+                    self.t[i] = 0
+                return obs, rew, dones, infos
+
+        venv = FailurePenalty(venv)
+    if sh.get("normalize_reward"):
+        venv = VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=cfg["hyperparams"].get("gamma", 0.99))
+    return venv
+
+
 def make_callbacks(out: Path, n_envs: int, wall_minutes: float | None, cfg: dict[str, Any], total: int,
                    progress: bool):
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
@@ -157,7 +196,7 @@ def train(algo: str, env_id: str, seed: int, timesteps: int, out: str | os.PathL
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     n_envs = int(cfg["n_envs"])
-    venv = make_vec_env(env_id, n_envs=n_envs, seed=seed, threads=1, **cfg["env_kwargs"])
+    venv = shape(make_vec_env(env_id, n_envs=n_envs, seed=seed, threads=1, **cfg["env_kwargs"]), cfg)
     hp = dict(cfg["hyperparams"])
     if "net_arch" in hp:  # shorthand
         hp.setdefault("policy_kwargs", {})["net_arch"] = hp.pop("net_arch")

@@ -21,16 +21,32 @@ BASELINES = ROOT / "baselines"
 
 
 def _run(*args: str, timeout: float = 60) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout,
-                          check=True)
+    return subprocess.run(
+        [sys.executable, *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout, check=True
+    )
 
 
 def test_train_and_evaluate_smoke(tmp_path: Path) -> None:
     out = tmp_path / "run"
     t0 = time.perf_counter()
-    _run(str(BASELINES / "train.py"), "--algo", "ppo", "--env", "srl_gym/Reach-v0", "--seed", "0",
-         "--timesteps", "2048", "--wall-minutes", "1", "--out", str(out),
-         "--config", str(BASELINES / "configs" / "ppo_tiny.json"), "--no-progress")
+    _run(
+        str(BASELINES / "train.py"),
+        "--algo",
+        "ppo",
+        "--env",
+        "srl_gym/Reach-v0",
+        "--seed",
+        "0",
+        "--timesteps",
+        "2048",
+        "--wall-minutes",
+        "1",
+        "--out",
+        str(out),
+        "--config",
+        str(BASELINES / "configs" / "ppo_tiny.json"),
+        "--no-progress",
+    )
     assert time.perf_counter() - t0 < 60
     model = out / "final_model.zip"
     assert model.exists()
@@ -44,12 +60,27 @@ def test_train_and_evaluate_smoke(tmp_path: Path) -> None:
 
     results = tmp_path / "results"
     for policy, name in ((str(model), "eval_ppo_reach_s0.json"), ("expert", "eval_expert_reach.json")):
-        _run(str(BASELINES / "evaluate.py"), "--policy", policy, "--env", "srl_gym/Reach-v0",
-             "--episodes", "2", "--json", str(results / name))
+        _run(
+            str(BASELINES / "evaluate.py"),
+            "--policy",
+            policy,
+            "--env",
+            "srl_gym/Reach-v0",
+            "--episodes",
+            "2",
+            "--json",
+            str(results / name),
+        )
         res = json.loads((results / name).read_text())
         s = res["summary"]
         assert s["episodes"] == 2 and len(res["episodes"]) == 2
-        for key in ("success_rate", "return_mean", "length_mean", "max_tracking_error_yz_m", "robot_human_contacts"):
+        for key in (
+            "success_rate",
+            "return_mean",
+            "length_mean",
+            "max_tracking_error_yz_m",
+            "robot_human_contacts",
+        ):
             assert key in s
     expert = json.loads((results / "eval_expert_reach.json").read_text())["summary"]
     assert expert["label"] == "expert" and expert["success_rate"] == 1.0

@@ -44,8 +44,8 @@ def table(evals: list[dict]) -> str:
         return (ENV_ORDER.index(env) if env in ENV_ORDER else 99, ORDER.get(k[1], 9))
 
     lines = ["| env | policy | seeds | episodes | success rate (%) | return | episode length (steps) | "
-             "largest y–z error (mm) | robot–human contacts |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "y–z error, largest / median (mm) | robot–human contacts | failures |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for k in sorted(groups, key=key):
         env, label = k
         es = groups[k]
@@ -59,14 +59,20 @@ def table(evals: list[dict]) -> str:
             ret = pm([s["return_mean"] for s in ss], ".1f")
         length = pm([s["length_mean"] for s in ss], ".0f")
         tr = [s["max_tracking_error_yz_m"] for s in ss]
+        med = [s["median_max_tracking_error_yz_m"] for s in ss]
         tracing_env = not env.endswith(("Reach-v0", "Secure-v0"))
-        if tracing_env and all(t is not None for t in tr):
-            track = pm(tr, ".1f", 1000)
+        if tracing_env and all(t is not None and t > 0 for t in tr):
+            track = f"{pm(tr, '.1f', 1000)} / {pm(med, '.1f', 1000)}"
         else:
             track = "–"
+        fails: dict[str, int] = defaultdict(int)
+        for s in ss:
+            for f, n in (s.get("failures") or {}).items():
+                fails[f] += n
+        failures = ", ".join(f"{f} {n}" for f, n in sorted(fails.items(), key=lambda x: -x[1])) or "–"
         contacts = sum(s["robot_human_contacts"] for s in ss)
         seeds = ", ".join(str(s["train_seed"]) for s in ss) if label not in ("expert", "random", "zero") else "–"
-        lines.append(f"| {env} | {label} | {seeds} | {episodes} | {succ} | {ret} | {length} | {track} | {contacts} |")
+        lines.append(f"| {env} | {label} | {seeds} | {episodes} | {succ} | {ret} | {length} | {track} | {contacts} | {failures} |")
     return "\n".join(lines) + "\n"
 
 
@@ -74,9 +80,11 @@ NOTES = """
 Success rate, return and episode length: mean over each evaluation's episodes; for learned policies
 mean ± std over training seeds of those per-seed means (one seed: the single value; return of a single
 evaluation: mean ± std over its episodes). Largest y–z error: the largest gripper–hand y–z tracing error
-over all evaluated episodes of one evaluation (max of a seed's episodes, mean ± std over seeds), only for
-envs with a tracing stage (Reach-v0 has none: "–"); an episode that fails early has a short, not
-comparable, tracing history. Contacts: total robot–human contact steps over all evaluated episodes.
+over all evaluated episodes of one evaluation / the median over its episodes of each episode's largest
+error (each: mean ± std over seeds), only for envs with a tracing stage (Reach-v0 and Secure-v0 have none,
+and a policy that never reaches one shows "–"); an episode that fails early has a short, not comparable,
+tracing history. Failures: termination reasons summed over all evaluated episodes (the rest succeeded
+or ran to the time limit). Contacts: total robot–human contact steps over all evaluated episodes.
 Evaluation seeds 10000–10019, deterministic policies, `control_mode="joint_delta"`.
 """
 

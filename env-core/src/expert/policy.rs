@@ -78,7 +78,7 @@ impl Default for ExpertOptions {
             lookahead: 0.02,
             replan_threshold: 0.05,
             null_space_step: 0.02,
-            max_joint_jump: 0.1,
+            max_joint_jump: 0.02,
             seed: 0,
         }
     }

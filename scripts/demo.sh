@@ -14,6 +14,6 @@ VIRTUAL_ENV="$(cd "$VENV" && pwd)"
 export VIRTUAL_ENV
 export PATH="$VIRTUAL_ENV/bin:$PATH"
 
-"$VIRTUAL_ENV/bin/python" -m pip install -q "maturin>=1.16,<2" matplotlib imageio imageio-ffmpeg
+"$VIRTUAL_ENV/bin/python" -m pip install -q "maturin>=1.16,<2" "gymnasium>=1.4" numpy matplotlib imageio imageio-ffmpeg
 "$VIRTUAL_ENV/bin/maturin" develop --release
 srl-gym demo --seed 0 --out runs/demo "$@"

@@ -81,7 +81,8 @@ def plot(runs: list[tuple[str, str, Path]], out: Path) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--runs", default="baselines/runs", help="folder of run directories (or of progress_*.csv)")
+    p.add_argument("--runs", default="baselines/runs",
+                   help="folder of run directories (or of progress_*.csv)")
     p.add_argument("--out", default="baselines/results")
     a = p.parse_args(argv)
     root, out = Path(a.runs), Path(a.out)

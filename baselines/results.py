@@ -71,8 +71,10 @@ def table(evals: list[dict]) -> str:
                 fails[f] += n
         failures = ", ".join(f"{f} {n}" for f, n in sorted(fails.items(), key=lambda x: -x[1])) or "–"
         contacts = sum(s["robot_human_contacts"] for s in ss)
-        seeds = ", ".join(str(s["train_seed"]) for s in ss) if label not in ("expert", "random", "zero") else "–"
-        lines.append(f"| {env} | {label} | {seeds} | {episodes} | {succ} | {ret} | {length} | {track} | {contacts} | {failures} |")
+        learned = label not in ("expert", "random", "zero")
+        seeds = ", ".join(str(s["train_seed"]) for s in ss) if learned else "–"
+        cells = [env, label, seeds, episodes, succ, ret, length, track, contacts, failures]
+        lines.append("| " + " | ".join(str(c) for c in cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -94,7 +96,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--results", default="baselines/results")
     p.add_argument("--out", default="baselines/results/table.md")
     p.add_argument("--readme", default=None,
-                   help="also replace the text between <!-- table:start --> and <!-- table:end --> in this file")
+                   help="also put the table between <!-- table:start --> and <!-- table:end --> here")
     a = p.parse_args(argv)
     md = table(load(Path(a.results))) + NOTES
     Path(a.out).write_text(md)

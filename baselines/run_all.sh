@@ -28,7 +28,8 @@ phase() {
     eval_ref)
       for env in Reach Trace Secure Assembly; do
         low=$(echo "$env" | tr A-Z a-z)
-        for p in expert random; do
+        for p in expert random zero; do
+          [ "$p" = zero ] && [ "$env" = Assembly ] && continue
           $PY baselines/evaluate.py --policy $p --env "srl_gym/$env-v0" --episodes 20 --json "$RES/eval_${p}_${low}.json"
         done
       done ;;

@@ -79,7 +79,8 @@ def shape(venv, cfg: dict[str, Any]):
 
         venv = FailurePenalty(venv)
     if sh.get("normalize_reward"):
-        venv = VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=cfg["hyperparams"].get("gamma", 0.99))
+        gamma = cfg["hyperparams"].get("gamma", 0.99)
+        venv = VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=gamma)
     return venv
 
 
@@ -110,7 +111,7 @@ def make_callbacks(out: Path, n_envs: int, wall_minutes: float | None, cfg: dict
             self.next_log = self.log_every
 
         def _on_step(self) -> bool:
-            for info, done in zip(self.locals["infos"], self.locals["dones"]):
+            for info, done in zip(self.locals["infos"], self.locals["dones"], strict=True):
                 if done and "episode" in info:
                     self.episodes += 1
                     self.returns.append(float(info["episode"]["r"]))
@@ -201,8 +202,8 @@ def train(algo: str, env_id: str, seed: int, timesteps: int, out: str | os.PathL
     if "net_arch" in hp:  # shorthand
         hp.setdefault("policy_kwargs", {})["net_arch"] = hp.pop("net_arch")
     model = cls("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **hp)
-    resolved = {"algo": algo, "env": env_id, "seed": seed, "timesteps": timesteps, "wall_minutes": wall_minutes,
-                "config_file": str(cfg_path), **cfg}
+    resolved = {"algo": algo, "env": env_id, "seed": seed, "timesteps": timesteps,
+                "wall_minutes": wall_minutes, "config_file": str(cfg_path), **cfg}
     (out / "config.json").write_text(json.dumps(resolved, indent=2))
     callbacks = make_callbacks(out, n_envs, wall_minutes, cfg, timesteps, progress)
     t0 = time.perf_counter()

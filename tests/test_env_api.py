@@ -32,7 +32,7 @@ def test_sb3_checker(env_id: str, mode: str) -> None:
 
 
 def test_registered_ids_and_spaces() -> None:
-    steps = {"srl_gym/Assembly-v0": 3000, "srl_gym/Reach-v0": 600, "srl_gym/Trace-v0": 1200,
+    steps = {"srl_gym/Assembly-v0": 4000, "srl_gym/Reach-v0": 600, "srl_gym/Trace-v0": 1800,
              "srl_gym/Secure-v0": 600}
     for env_id, n in steps.items():
         env = gym.make(env_id)

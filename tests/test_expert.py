@@ -39,7 +39,7 @@ def test_expert_solves_each_subtask(env_id, seed):
     ("control_mode", "frame_skip"), [("joint_delta", 10), ("joint_position", 10), ("torque", 1)]
 )
 def test_expert_solves_assembly_in_each_control_mode(control_mode, frame_skip):
-    steps = 3000 * 10 // frame_skip
+    steps = 4000 * 10 // frame_skip
     env = gym.make(
         "srl_gym/Assembly-v0", control_mode=control_mode, frame_skip=frame_skip, max_episode_steps=steps
     )

@@ -302,7 +302,10 @@ fn released_tube_falls_and_comes_to_rest_on_the_floor() {
 
 #[test]
 fn two_holders_lift_the_tube_and_report_grasp_forces() {
-    let mut env = env(TaskVariant::Trace);
+    // Zero action: the worker drags the passive arm along; disable the tracing failure for this test.
+    let mut config = EnvConfig::for_task(TaskVariant::Trace);
+    config.tracing_tolerance = 10.0;
+    let mut env = Env::new(config).unwrap();
     env.reset(0, ResetOptions::default()).unwrap();
     let s0 = state(&env);
     assert!(
@@ -577,10 +580,18 @@ fn each_control_mode_runs_and_drives_the_arms() {
                 assert!(s.arms[0].q[0] > q0[0] + 0.1, "J1 did not follow its target");
             }
             ControlMode::JointPosition => {
-                // Limited J2: channel 0 maps to the middle of its range.
+                // Limited J2: channel 0 maps to the middle of its range; the target moves there at
+                // the joint's velocity limit.
                 let arm = &env.world().arm;
                 let mid = 0.5 * (arm.lower[1] + arm.upper[1]);
-                assert!((s.joint_target[0][1] - mid).abs() < 1e-9);
+                let step = arm.velocity_limit[1] * env.config().dt * env.config().frame_skip as f64;
+                let expected = target0[1]
+                    + (25.0 * step).min((mid - target0[1]).abs()) * (mid - target0[1]).signum();
+                assert!(
+                    (s.joint_target[0][1] - expected).abs() < 1e-9,
+                    "{} vs {expected}",
+                    s.joint_target[0][1]
+                );
             }
         }
         finals.push(bits(env.observation()));

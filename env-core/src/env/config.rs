@@ -95,7 +95,7 @@ pub struct RewardWeights {
     pub stage: f64,
     /// Once on success.
     pub success: f64,
-    /// Once when the tube is dropped.
+    /// Once when the tube is lost: dropped, a grasp lost, or the hand no longer traced.
     pub drop: f64,
 }
 
@@ -143,6 +143,9 @@ pub struct EnvConfig {
     pub terminate_on_contact: bool,
     /// Distance below which robot and human are in contact (m).
     pub contact_margin: f64,
+    /// Largest y–z distance between the main gripper and the carrying hand in stages 3–6 before the
+    /// episode fails with `tracing_lost` (m).
+    pub tracing_tolerance: f64,
     /// Randomisation ranges.
     pub randomization: Randomization,
     /// Reward weights.
@@ -170,6 +173,7 @@ impl EnvConfig {
             gripper_time_constant: 0.1,
             terminate_on_contact: true,
             contact_margin: 0.0,
+            tracing_tolerance: 0.05,
             randomization: Randomization::default(),
             reward: RewardWeights::default(),
             tube: TubeModel::default(),
@@ -229,6 +233,13 @@ impl EnvConfig {
                 "gripper_time_constant",
                 self.gripper_time_constant.to_string(),
                 "> 0 s",
+            );
+        }
+        if !(self.tracing_tolerance.is_finite() && self.tracing_tolerance > 0.0) {
+            return bad(
+                "tracing_tolerance",
+                self.tracing_tolerance.to_string(),
+                "> 0 m",
             );
         }
         if !(self.contact_margin.is_finite() && self.contact_margin >= 0.0) {

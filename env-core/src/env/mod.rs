@@ -226,6 +226,9 @@ impl Env {
                 failure = Some("tube_dropped".into());
             } else if state.stage >= Stage::Stand && !state.grasps.holds(Holder::MainGripper) {
                 failure = Some("main_grasp_lost".into());
+            } else if tracking_error_yz(world, state) > config.tracing_tolerance {
+                // The worker carries the tube; a gripper that does not follow the hand is dragged along.
+                failure = Some("tracing_lost".into());
             } else if state.stage == Stage::Install
                 && state.script.phase >= 1
                 && !state.grasps.holds(Holder::SecondaryGripper)
@@ -336,6 +339,9 @@ impl Env {
 /// Sets gripper targets and joint targets / torques from a (validated) action, clipped to [−1, 1].
 fn apply_action(world: &World, state: &mut SimState, config: &EnvConfig, action: &[f32]) {
     let arm = &world.arm;
+    // The joint targets move no faster than the joints' velocity limits (Kinova's controller does the same).
+    let control_dt = config.dt * config.frame_skip as f64;
+    let max_step: [f64; NQ] = std::array::from_fn(|j| arm.velocity_limit[j] * control_dt);
     state.joint_target_prev = state.joint_target;
     state.substep = 0;
     for a in 0..2 {
@@ -347,17 +353,21 @@ fn apply_action(world: &World, state: &mut SimState, config: &EnvConfig, action:
             match config.control_mode {
                 ControlMode::Torque => state.torque_command[a][j] = u * config.torque_limit[j],
                 ControlMode::JointDelta => {
-                    let t = state.joint_target[a][j] + u * config.max_joint_delta;
+                    let step = (u * config.max_joint_delta).clamp(-max_step[j], max_step[j]);
+                    let t = state.joint_target[a][j] + step;
                     state.joint_target[a][j] = t.clamp(arm.lower[j], arm.upper[j]);
                 }
                 ControlMode::JointPosition => {
                     let q = state.arms[a].q[j];
-                    state.joint_target[a][j] = if arm.is_limited(j) {
+                    let goal = if arm.is_limited(j) {
                         arm.lower[j] + 0.5 * (u + 1.0) * (arm.upper[j] - arm.lower[j])
                     } else {
                         // Continuous joint: the target nearest to the current position.
                         q + wrap_angle(u * std::f64::consts::PI - q)
                     };
+                    let from = state.joint_target[a][j];
+                    state.joint_target[a][j] =
+                        from + (goal - from).clamp(-max_step[j], max_step[j]);
                 }
             }
         }

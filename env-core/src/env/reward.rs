@@ -23,7 +23,7 @@ pub struct RewardTerms {
     pub stage: f64,
     /// Success bonus.
     pub success: f64,
-    /// Drop penalty.
+    /// Penalty for losing the tube (dropped, a grasp lost, or the hand no longer traced).
     pub drop: f64,
 }
 

@@ -21,7 +21,7 @@ use crate::task::Stage;
 use super::config::Randomization;
 
 /// Nominal stage durations (s) before randomisation; 0 for stages that wait for the robot.
-pub const NOMINAL_DURATION: [f64; 8] = [2.5, 0.0, 3.5, 4.0, 4.0, 3.5, 0.0, 2.0];
+pub const NOMINAL_DURATION: [f64; 8] = [4.0, 0.0, 5.0, 8.0, 5.0, 5.0, 0.0, 2.0];
 
 /// Deepest squat (lift channel, m below standing) the worker uses to reach the tube.
 pub const MAX_SQUAT_DEPTH: f64 = 0.74;

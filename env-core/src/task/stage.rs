@@ -165,9 +165,9 @@ impl TaskVariant {
     /// Default episode step limit at the default frame skip (10 × 2 ms = 20 ms per step).
     pub fn default_max_episode_steps(self) -> usize {
         match self {
-            Self::Assembly => 3000,
+            Self::Assembly => 4000,
             Self::Reach => 600,
-            Self::Trace => 1200,
+            Self::Trace => 1800,
             Self::Secure => 600,
         }
     }

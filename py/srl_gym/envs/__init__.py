@@ -4,9 +4,9 @@
 =====================  =========================  ======================  ==================
 env id                 class                      stages                  max_episode_steps
 =====================  =========================  ======================  ==================
-``srl_gym/Assembly-v0``  :class:`AssemblyEnv`     1-8 (the whole task)    3000
+``srl_gym/Assembly-v0``  :class:`AssemblyEnv`     1-8 (the whole task)    4000
 ``srl_gym/Reach-v0``     :class:`ReachEnv`        2 (main arm grasps)     600
-``srl_gym/Trace-v0``     :class:`TraceEnv`        3-6 (trace the hand)    1200
+``srl_gym/Trace-v0``     :class:`TraceEnv`        3-6 (trace the hand)    1800
 ``srl_gym/Secure-v0``    :class:`SecureEnv`       7-8 (secondary grasps)  600
 =====================  =========================  ======================  ==================
 

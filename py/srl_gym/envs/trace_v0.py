@@ -6,7 +6,7 @@ from srl_gym.envs import _spec
 from srl_gym.envs.base import SrlEnv
 
 #: The registered ``max_episode_steps`` (the Rust default at ``frame_skip`` 10, i.e. 24 s).
-MAX_EPISODE_STEPS = 1200
+MAX_EPISODE_STEPS = 1800
 
 
 class TraceEnv(SrlEnv):

@@ -275,7 +275,7 @@ fn released_tube_falls_and_comes_to_rest_on_the_floor() {
     open[15] = -1.0;
     let r = env.step(&open).unwrap();
     assert!(r.terminated);
-    assert_eq!(r.info.failure.as_deref(), Some("tube_dropped"));
+    assert_eq!(r.info.failure, Some("tube_dropped"));
     let s = state(&env);
     assert!(s.tube.position.z < z0, "the tube did not start falling");
     assert!(s.tube.linear_velocity.z < 0.0);

@@ -339,7 +339,7 @@ impl BatchEnv {
                     for (t, v) in terms.iter_mut().zip(info.reward_terms.values()) {
                         t[i] = v;
                     }
-                    failure.append(info.failure.clone())?;
+                    failure.append(info.failure)?;
                     error.append(info.error.clone())?;
                 }
                 None => {

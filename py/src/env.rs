@@ -111,7 +111,7 @@ pub fn metrics_dict<'py>(py: Python<'py>, state: &SimState) -> PyResult<Bound<'p
     d.set_item("min_human_distance", m.min_human_distance)?;
     d.set_item("stage_start_time", m.stage_start_time.to_vec())?;
     d.set_item("is_success", state.status.success)?;
-    d.set_item("failure", state.status.failure.clone())?;
+    d.set_item("failure", state.status.failure.as_deref())?;
     d.set_item("error", state.status.error.clone())?;
     Ok(d)
 }

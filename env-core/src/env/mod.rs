@@ -50,8 +50,9 @@ pub struct StepInfo {
     pub grasp_forces: [[f64; 3]; 4],
     /// The reward's terms.
     pub reward_terms: RewardTerms,
-    /// Why the episode failed, if it did.
-    pub failure: Option<String>,
+    /// Why the episode failed, if it did (`"human_contact"`, `"tube_dropped"`, `"main_grasp_lost"`,
+    /// `"tracing_lost"`, `"secondary_grasp_lost"`, `"diverged"`).
+    pub failure: Option<&'static str>,
     /// Diverged-simulation message, if the episode ended on an invalid state.
     pub error: Option<String>,
 }
@@ -215,29 +216,30 @@ impl Env {
             world::contact_check(world, state, config);
         }
         // 3. Failures.
-        let mut failure = None;
+        let mut failure: Option<&'static str> = None;
         if let Some(e) = &error {
-            failure = Some("diverged".to_string());
+            failure = Some("diverged");
             state.status.error = Some(Error::Diverged(e.clone()).to_string());
         } else if !state.status.success {
             if world.contact_in_step && config.terminate_on_contact {
-                failure = Some("human_contact".into());
+                failure = Some("human_contact");
             } else if state.lifted && state.grasps.count() == 0 {
-                failure = Some("tube_dropped".into());
+                failure = Some("tube_dropped");
             } else if state.stage >= Stage::Stand && !state.grasps.holds(Holder::MainGripper) {
-                failure = Some("main_grasp_lost".into());
+                failure = Some("main_grasp_lost");
             } else if tracking_error_yz(world, state) > config.tracing_tolerance {
                 // The worker carries the tube; a gripper that does not follow the hand is dragged along.
-                failure = Some("tracing_lost".into());
+                failure = Some("tracing_lost");
             } else if state.stage == Stage::Install
                 && state.script.phase >= 1
                 && !state.grasps.holds(Holder::SecondaryGripper)
             {
-                failure = Some("secondary_grasp_lost".into());
+                failure = Some("secondary_grasp_lost");
             }
         }
-        if failure.is_some() {
-            state.status.failure = failure.clone();
+        if let Some(reason) = failure {
+            // A borrowed static string: ending an episode allocates nothing either.
+            state.status.failure = Some(std::borrow::Cow::Borrowed(reason));
             state.status.done = true;
         }
         let terminated = state.status.done;
@@ -255,15 +257,7 @@ impl Env {
         }
         // 5. Reward.
         let goals = sub_goals(world, state, config);
-        let terms = reward::compute(
-            world,
-            state,
-            config,
-            &goals,
-            completed,
-            tracking,
-            failure.as_deref(),
-        );
+        let terms = reward::compute(world, state, config, &goals, completed, tracking, failure);
         self.truncated = truncated;
         let mut grasp_forces = [[0.0; 3]; 4];
         for h in Holder::ALL {

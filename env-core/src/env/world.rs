@@ -35,7 +35,7 @@ pub struct EpisodeStatus {
     /// The task variant's last stage was completed.
     pub success: bool,
     /// Why the episode failed, if it did (e.g. `"tube_dropped"`, `"human_contact"`, `"diverged"`).
-    pub failure: Option<String>,
+    pub failure: Option<std::borrow::Cow<'static, str>>,
     /// Diverged simulation message, if any.
     pub error: Option<String>,
 }

@@ -14,8 +14,6 @@ pub mod script;
 pub mod stages;
 pub mod world;
 
-use nalgebra::Vector3;
-
 pub use config::{ControlMode, EnvConfig, Randomization, RewardWeights};
 pub use observation::{ObservationLayout, SubGoals};
 pub use reward::RewardTerms;
@@ -417,8 +415,7 @@ pub fn tracking_error_yz(world: &World, state: &SimState) -> f64 {
 
 /// The current sub-goals (DESIGN §4): the main arm's grasp point or tracing target and the secondary
 /// arm's grasp point on the tube's front part.
-pub fn sub_goals(world: &World, state: &SimState, config: &EnvConfig) -> SubGoals {
-    let _ = config;
+pub fn sub_goals(_world: &World, state: &SimState, _config: &EnvConfig) -> SubGoals {
     let tube = &state.tube;
     let main = if state.grasps.holds(Holder::MainGripper) {
         let hand = carrying_hand(state);
@@ -438,7 +435,6 @@ pub fn sub_goals(world: &World, state: &SimState, config: &EnvConfig) -> SubGoal
         (None, Some(arc)) => tube.axis_point(arc + SECONDARY_GRIPPER_OFFSET),
         (None, None) => tube.axis_point(RIGHT_HAND_ARC + SECONDARY_GRIPPER_OFFSET),
     };
-    let _ = (world, Vector3::<f64>::zeros());
     SubGoals {
         main,
         secondary,

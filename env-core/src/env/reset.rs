@@ -12,7 +12,7 @@ use crate::dynamics::{ArmData, ArmState, StepParams};
 use crate::error::{Error, Result};
 use crate::ik::{limit_clearance, solve_ik, IkOptions, IkWorkspace};
 use crate::model::{ArmModel, NQ};
-use crate::scene::avatar::{hand_position, AvatarData, AvatarModel, Side, STAND_HOLDUP};
+use crate::scene::avatar::{hand_position, AvatarData, AvatarModel, Side};
 use crate::scene::collision_world::build_collision_world;
 use crate::scene::grasp::{Grasp, Grasps, Holder};
 use crate::scene::tube::TubeState;
@@ -193,7 +193,6 @@ pub fn initial_state(
         [reach[4], reach[5], reach[6]],
     );
     let left_arc = tube_raised.closest_arc(&config.tube, &left_hand_at_reach);
-    let _ = STAND_HOLDUP;
     let fold = [folded_pose(&world.arm, 0), folded_pose(&world.arm, 1)];
     let mut state = SimState {
         time: 0.0,

@@ -518,7 +518,7 @@ impl Expert {
                 *to = o.goal[arm];
                 let s = min_jerk(*t / self.options.descend_time);
                 let p = from.coords.lerp(&to.coords, s);
-                let (rot, t_now, to) = (*rot, *t, *to);
+                let (rot, t_now) = (*rot, *t);
                 let seed = self.targets[arm];
                 if let Some(q) = self.ik_world(arm, &Point3::from(p), &rot, &seed, 0) {
                     self.targets[arm] = q;
@@ -528,7 +528,6 @@ impl Expert {
                     self.phase[arm] = Phase::Close;
                     self.gripper[arm] = 1.0;
                 }
-                let _ = to;
             }
         }
     }

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Reproduces baselines/results/ (the runs of baselines/README.md), two training processes at a time.
-#   bash baselines/run_all.sh            # every phase, in order (≈ 52 min of training on 2 cores)
+#   bash baselines/run_all.sh            # every phase, in order (≈ 97 min of training on 2 cores)
 #   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | report
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,11 +20,11 @@ train() {  # algo env-short env-id seed minutes [variant]   (variant: configs/<a
 
 phase() {
   case "$1" in
-    reach)    train ppo reach srl_gym/Reach-v0 0 12 & train sac reach srl_gym/Reach-v0 0 12 & wait ;;
-    trace)    train ppo trace srl_gym/Trace-v0 0 12 & train sac trace srl_gym/Trace-v0 0 12 & wait ;;
-    seeds)    { train ppo reach srl_gym/Reach-v0 1 7; train ppo reach srl_gym/Reach-v0 2 7; } &
-              train ppo trace srl_gym/Trace-v0 0 12 shaped & wait ;;
-    assembly) train ppo assembly srl_gym/Assembly-v0 0 12 shaped & train ppo trace srl_gym/Trace-v0 1 12 shaped & wait ;;
+    reach)    train ppo reach srl_gym/Reach-v0 0 7 & train ppo reach srl_gym/Reach-v0 1 7 & wait ;;
+    trace)    train ppo trace srl_gym/Trace-v0 0 30 shaped & train sac trace srl_gym/Trace-v0 0 30 shaped & wait ;;
+    seeds)    train ppo trace srl_gym/Trace-v0 1 30 shaped & train ppo trace srl_gym/Trace-v0 2 30 shaped & wait ;;
+    assembly) train ppo assembly srl_gym/Assembly-v0 0 30 shaped &
+              { train ppo reach srl_gym/Reach-v0 2 7; train sac reach srl_gym/Reach-v0 0 14; } & wait ;;
     eval_ref)
       for env in Reach Trace Secure Assembly; do
         low=$(echo "$env" | tr A-Z a-z)

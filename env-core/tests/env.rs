@@ -276,6 +276,7 @@ fn released_tube_falls_and_comes_to_rest_on_the_floor() {
     let r = env.step(&open).unwrap();
     assert!(r.terminated);
     assert_eq!(r.info.failure, Some("tube_dropped"));
+    assert_eq!(r.info.reward_terms.drop, -env.config().reward.drop);
     let s = state(&env);
     assert!(s.tube.position.z < z0, "the tube did not start falling");
     assert!(s.tube.linear_velocity.z < 0.0);
@@ -298,6 +299,32 @@ fn released_tube_falls_and_comes_to_rest_on_the_floor() {
         st.tube.position.z
     );
     assert!(st.tube.asleep && st.tube.linear_velocity.norm() == 0.0);
+}
+
+#[test]
+fn pulling_the_gripper_off_the_hand_costs_the_drop_penalty() {
+    let mut env = env(TaskVariant::Trace);
+    env.reset(3, ResetOptions::default()).unwrap();
+    // Swing the main arm's shoulder at full rate: the gripper leaves the carrying hand.
+    let mut swing = ZERO;
+    swing[1] = 1.0;
+    for _ in 0..400 {
+        let r = env.step(&swing).unwrap();
+        if r.terminated {
+            let reason = r
+                .info
+                .failure
+                .expect("terminated without success or failure");
+            assert!(
+                matches!(reason, "tracing_lost" | "main_grasp_lost" | "tube_dropped"),
+                "{reason}"
+            );
+            assert_eq!(r.info.reward_terms.drop, -env.config().reward.drop);
+            return;
+        }
+        assert_eq!(r.info.reward_terms.drop, 0.0);
+    }
+    panic!("swinging the main arm never lost the hand");
 }
 
 #[test]

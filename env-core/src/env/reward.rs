@@ -53,6 +53,15 @@ impl RewardTerms {
     }
 }
 
+/// Whether a failure reason means the robot lost the tube: the drop penalty applies to every such
+/// ending, so that letting go (or being dragged off the hand) is never a cheap way out of a stage.
+pub fn loses_tube(failure: &str) -> bool {
+    matches!(
+        failure,
+        "tube_dropped" | "main_grasp_lost" | "tracing_lost" | "secondary_grasp_lost"
+    )
+}
+
 /// Computes the step's reward terms and updates the progress potential in `state`.
 pub fn compute(
     world: &World,
@@ -101,7 +110,7 @@ pub fn compute(
         } else {
             0.0
         },
-        drop: if failure == Some("tube_dropped") {
+        drop: if failure.is_some_and(loses_tube) {
             -w.drop
         } else {
             0.0

@@ -12,7 +12,8 @@
 //! - Queries, free functions, allocation-free: [`min_distance`] (smallest signed distance, with witness
 //!   points), [`any_within`] (early exit, the planner's validity check), [`contacts`] (all pairs in
 //!   penetration, for events). A [`PairFilter`] selects the groups looked at (e.g.
-//!   [`PairFilter::ROBOT_HUMAN`]).
+//!   [`PairFilter::ROBOT_HUMAN`]). [`MarginSweep`]: `any_within` prepared for many queries in which
+//!   only some geoms move (the planner's arms).
 //!
 //! **Signed distances.** Every distance is signed: positive = separation, negative = penetration depth.
 //! It is the exact translational depth for every pair: closed forms for capsule–capsule,
@@ -35,6 +36,7 @@ mod model;
 mod narrow;
 mod query;
 mod shape;
+mod sweep;
 
 pub use convert::{parry_distance, parry_signed_distance};
 pub use data::CollisionData;
@@ -44,3 +46,4 @@ pub use query::{
     DistanceReport, PairFilter,
 };
 pub use shape::{GeomDesc, Group, GroupMask, Shape};
+pub use sweep::MarginSweep;

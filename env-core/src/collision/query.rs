@@ -26,7 +26,7 @@ const NAN_DISTANCE: SignedDistance = SignedDistance {
 };
 
 /// Slack added to pruning bounds so that rounding in the bound can never hide a pair (m).
-const PRUNE_SLACK: f64 = 1.0e-9;
+pub(crate) const PRUNE_SLACK: f64 = 1.0e-9;
 
 /// Which pairs a query looks at: a pair is selected when one geom's group is in `a` and the other's in
 /// `b` (either way round).
@@ -122,7 +122,12 @@ fn exact(
 /// Whether pair `p`'s last exact distance, less the motion of its geoms since, leaves room for a
 /// distance below `bound` (temporal coherence; always true before the first evaluation).
 #[inline(always)]
-fn cache_may_be_below(data: &CollisionData, pair: &CollisionPair, p: usize, bound: f64) -> bool {
+pub(crate) fn cache_may_be_below(
+    data: &CollisionData,
+    pair: &CollisionPair,
+    p: usize,
+    bound: f64,
+) -> bool {
     let lower = data.pair_key[p] - data.geom_motion[pair.geom_a] - data.geom_motion[pair.geom_b];
     lower - PRUNE_SLACK < bound
 }
@@ -142,7 +147,7 @@ fn exact_distance(model: &CollisionModel, data: &CollisionData, p: usize) -> f64
 /// Exact distance of pair `p` (no witness points), remembered for [`cache_may_be_below`]. Kept out of
 /// line so that the scanning loops stay small.
 #[inline(never)]
-fn exact_cached(model: &CollisionModel, data: &mut CollisionData, p: usize) -> f64 {
+pub(crate) fn exact_cached(model: &CollisionModel, data: &mut CollisionData, p: usize) -> f64 {
     let d = exact(model, data, p, false).distance;
     remember(data, &model.pairs()[p], p, d);
     d

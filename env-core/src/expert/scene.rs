@@ -4,7 +4,7 @@
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 
 use crate::collision::{
-    any_within, CollisionData, CollisionModel, GeomDesc, GroupMask, PairFilter,
+    any_within, CollisionData, CollisionModel, GeomDesc, GroupMask, MarginSweep, PairFilter,
 };
 use crate::dynamics::{forward_kinematics, ArmData};
 use crate::error::Result;
@@ -12,6 +12,7 @@ use crate::model::{ArmModel, NQ};
 use crate::scene::avatar::{AvatarData, AvatarModel, Channels, Side};
 use crate::scene::collision_world::{
     build_collision_world_with, finger_width, update_arm_geoms, update_world_geoms, SceneGeoms,
+    FINGER_OPEN_WIDTH, FINGER_Z,
 };
 use crate::scene::tube::{TubeModel, TubeState};
 
@@ -37,10 +38,47 @@ pub struct PlanningScene {
     tube: TubeState,
     gripper: [f64; 2],
     holding: [bool; 2],
+    /// Per geom: which arm it belongs to and the radius about that arm's base that holds it in every
+    /// configuration (`None` for the world's geoms).
+    arm_reach: Vec<Option<(usize, f64)>>,
+    /// The pairs [`PlanningScene::is_valid`] tests (the active arm pairs that some configuration can
+    /// bring within the margin), prepared for the margin; `None`: to be rebuilt (the scene changed).
+    sweep: Option<MarginSweep>,
     /// Margin used by [`PlanningScene::is_valid`] (m).
     pub margin: f64,
     /// Number of validity checks made.
     pub checks: usize,
+}
+
+/// Per geom, the arm it belongs to and a radius about that arm's base within which the geom stays
+/// whatever the joint angles: the sum of the joint offsets up to its link (the triangle inequality on
+/// the kinematic chain), plus the geom's offset on the link and its bounding radius.
+fn arm_reach(
+    arm: &ArmModel,
+    collision: &CollisionModel,
+    geoms: &SceneGeoms,
+) -> Vec<Option<(usize, f64)>> {
+    let mut chain = [0.0; NQ + 1];
+    for i in 0..NQ {
+        chain[i + 1] = chain[i] + arm.joint_placement[i].r.norm();
+    }
+    let tool = chain[NQ] + arm.bracelet_from_tool.translation.vector.norm();
+    let finger_offset = (0.5 * FINGER_OPEN_WIDTH).hypot(0.5 * (FINGER_Z[0] + FINGER_Z[1]));
+    let mut reach = vec![None; collision.geoms().len()];
+    for side in 0..2 {
+        for &(g, frame) in &geoms.arm_links[side] {
+            let offset = collision.geoms()[g]
+                .frame_from_geom
+                .translation
+                .vector
+                .norm();
+            reach[g] = Some((side, chain[frame] + offset + collision.geom_bound_radius(g)));
+        }
+        for &g in &geoms.fingers[side] {
+            reach[g] = Some((side, tool + finger_offset + collision.geom_bound_radius(g)));
+        }
+    }
+    reach
 }
 
 impl PlanningScene {
@@ -68,9 +106,12 @@ impl PlanningScene {
             tube: TubeState::at_rest(Point3::new(0.0, 0.0, -10.0)),
             gripper: [0.0; 2],
             holding: [false; 2],
+            arm_reach: Vec::new(),
+            sweep: None,
             margin: PLANNING_MARGIN,
             checks: 0,
         };
+        s.arm_reach = arm_reach(&s.arm, &s.collision, &s.geoms);
         s.set_avatar(&s.avatar_data.q.clone())?;
         Ok(s)
     }
@@ -88,6 +129,7 @@ impl PlanningScene {
             &self.avatar_data,
             &self.tube,
         );
+        self.sweep = None;
         Ok(())
     }
 
@@ -107,6 +149,7 @@ impl PlanningScene {
             &self.avatar_data,
             &self.tube,
         );
+        self.sweep = None;
     }
 
     /// Removes the tube from the scene.
@@ -120,6 +163,7 @@ impl PlanningScene {
         self.gripper = gripper;
         if self.holding != holding {
             self.holding = holding;
+            self.sweep = None;
             for arm in 0..2 {
                 for &f in &self.geoms.fingers[arm] {
                     let _ = self.data.set_pair_enabled(
@@ -141,6 +185,17 @@ impl PlanningScene {
         }
     }
 
+    /// The scene's collision model.
+    pub fn collision_model(&self) -> &CollisionModel {
+        &self.collision
+    }
+
+    /// Number of pairs the validity check currently tests (after dropping those out of reach).
+    pub fn reachable_pairs(&mut self) -> usize {
+        self.prepare_sweep();
+        self.sweep.as_ref().map_or(0, MarginSweep::len)
+    }
+
     /// World pose of arm `arm`'s base.
     pub fn world_from_base(&self, arm: usize) -> Isometry3<f64> {
         self.world_from_base[arm]
@@ -149,6 +204,27 @@ impl PlanningScene {
     /// Whether the dual-arm configuration `q` (14: main then secondary) keeps `margin` from everything.
     pub fn is_valid(&mut self, q: &[f64]) -> bool {
         self.checks += 1;
+        self.pose_arms(q);
+        self.prepare_sweep();
+        let sweep = self.sweep.as_mut().expect("prepared");
+        sweep.any_within(&self.collision, &mut self.data).is_none()
+    }
+
+    /// [`PlanningScene::is_valid`] without the reach culling and the prepared sweep: every active arm
+    /// pair scanned by [`any_within`]. The reference the fast check is tested against.
+    pub fn is_valid_exhaustive(&mut self, q: &[f64]) -> bool {
+        self.pose_arms(q);
+        any_within(
+            &self.collision,
+            &mut self.data,
+            self.margin,
+            &PairFilter::ROBOT_ALL,
+        )
+        .is_none()
+    }
+
+    /// Places both arms' geoms at the dual-arm configuration `q` (14).
+    fn pose_arms(&mut self, q: &[f64]) {
         for arm in 0..2 {
             let qa: &[f64; NQ] = q[arm * NQ..(arm + 1) * NQ]
                 .try_into()
@@ -165,11 +241,61 @@ impl PlanningScene {
                 w,
             );
         }
+    }
+
+    /// Rebuilds the prepared pair sweep when the scene or the margin changed.
+    fn prepare_sweep(&mut self) {
+        if self
+            .sweep
+            .as_ref()
+            .is_none_or(|s| s.margin() != self.margin)
+        {
+            let pairs = self.reachable_pairs_list();
+            let reach = &self.arm_reach;
+            self.sweep = Some(MarginSweep::new(
+                &self.collision,
+                &self.data,
+                &pairs,
+                self.margin,
+                |g| reach[g].is_some(),
+            ));
+        }
+    }
+
+    /// Rebuilds the list of pairs the validity check tests: every active pair between an arm and
+    /// anything (the other arm, the worker, backpack, tube, floor, obstacles), less those that no
+    /// configuration can bring within the margin — the world geom (or, for two arm geoms, the other
+    /// arm's reach) lies beyond the geom's reach about its arm's base. Exact: drops nothing that could
+    /// collide.
+    fn reachable_pairs_list(&self) -> Vec<u32> {
         let filter = PairFilter {
             a: GroupMask::ARMS,
             b: GroupMask::ALL,
         };
-        any_within(&self.collision, &mut self.data, self.margin, &filter).is_none()
+        let base = |arm: usize| self.world_from_base[arm].translation.vector;
+        let mut reachable = Vec::new();
+        for (p, pair) in self.collision.pairs().iter().enumerate() {
+            if !self.data.pair_active(p) || !filter.selects(pair) {
+                continue;
+            }
+            let (a, b) = (pair.geom_a, pair.geom_b);
+            let keep = match (self.arm_reach[a], self.arm_reach[b]) {
+                (Some((sa, ra)), Some((sb, rb))) => {
+                    (base(sa) - base(sb)).norm() < ra + rb + self.margin
+                }
+                (Some((side, reach)), None) | (None, Some((side, reach))) => {
+                    let world = if self.arm_reach[a].is_some() { b } else { a };
+                    world == self.geoms.floor
+                        || (self.data.world_from_geom(world).translation.vector - base(side)).norm()
+                            < reach + self.collision.geom_bound_radius(world) + self.margin
+                }
+                (None, None) => false,
+            };
+            if keep {
+                reachable.push(p as u32);
+            }
+        }
+        reachable
     }
 
     /// The names of the first pair of geoms closer than the margin at `q`, if any (why `q` is invalid).

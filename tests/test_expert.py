@@ -30,9 +30,9 @@ def test_expert_solves_each_subtask(env_id, seed):
     info, cost, metrics = run_episode(env, ExpertPolicy(env), seed)
     assert info["is_success"], info
     assert cost == 0 and metrics["contact_steps"] == 0
-    if env_id.endswith("Trace-v0"):
-        # Tracing, stages 3-6 (study: 92 mm worst case).
-        assert 0 < metrics["max_tracking_error_yz"] < 0.03
+    if env_id.endswith(("Trace-v0", "Assembly-v0")):
+        # Tracing, stages 3-6: the goal is 10 mm (study: 92 mm worst case).
+        assert 0 < metrics["max_tracking_error_yz"] < 0.01
 
 
 @pytest.mark.parametrize(
@@ -47,7 +47,7 @@ def test_expert_solves_assembly_in_each_control_mode(control_mode, frame_skip):
     info, cost, metrics = run_episode(env, policy, seed=4)
     assert info["is_success"], info
     assert cost == 0 and metrics["contact_steps"] == 0
-    assert metrics["max_tracking_error_yz"] < 0.03
+    assert metrics["max_tracking_error_yz"] < 0.01
     plans = policy.experts[0].plans
     assert [p["arm"] for p in plans if p["success"]] == [0, 1]  # main arm in stage 2, secondary in stage 7
 

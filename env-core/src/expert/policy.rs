@@ -55,8 +55,8 @@ pub struct ExpertOptions {
     /// Largest joint change per control step the tracer accepts before it holds the orientation
     /// schedule back (rad).
     pub max_joint_jump: f64,
-    /// Largest null-space step per control step that moves the tracing arm away from its joint
-    /// limits (rad).
+    /// Largest null-space step per control step that keeps the tracing arm's limited joints away
+    /// from their limits and from the singular zero (rad; see `redundancy`).
     pub null_space_step: f64,
     /// Seed of the expert's own RNG (planner, IK restarts).
     pub seed: u64,

@@ -1,22 +1,74 @@
-//! Redundancy resolution for the 7-DoF arm: a null-space step that moves the limited joints toward
-//! the middle of their range without moving the tool (Liégeois 1977, gradient projection).
+//! Redundancy resolution for the 7-DoF arm: a null-space step that moves the limited joints into a
+//! comfortable band without moving the tool (Liégeois 1977, gradient projection).
 //!
-//! The tracer applies it after each IK solve, so a long tracing motion does not drift onto a joint
-//! limit, where IK would have to jump other joints to follow the hand.
+//! The band keeps each limited joint (J2, J4, J6) away from its limits *and* away from zero: on the
+//! Gen3, J2 = 0 lines J1 up with J3, J4 = 0 straightens the elbow and J6 = 0 lines J5 up with J7, the
+//! arm's three singular configurations. A plain mid-range objective would pull every limited joint to
+//! zero (their ranges are symmetric), straight into those singularities, where following the hand
+//! takes J1/J3 (or J5/J7) swinging at their velocity limits. The tracer applies the step after each
+//! IK solve, so a long tracing motion drifts neither onto a limit nor onto a singularity.
 
 use nalgebra::{SMatrix, SVector};
 
 use crate::dynamics::{forward_kinematics, tool_jacobian, ArmData};
 use crate::model::{ArmModel, NQ};
 
-/// Moves `q` along the Jacobian's null space down the gradient of `Σ ((q_j − mid_j) / half_range_j)²`
-/// over the limited joints, by at most `max_step` rad per joint. Returns the new configuration.
+/// Fraction of the half range beyond which the joint-limit term pushes back toward the middle.
+pub const LIMIT_BAND: f64 = 0.6;
+/// Distance from zero (rad) within which the singularity term pushes a limited joint away from zero.
+pub const SINGULAR_BAND: f64 = 0.35;
+
+/// Step per unit of projected gradient (rad per unit), before the `max_step` cap.
+pub const NULL_SPACE_GAIN: f64 = 0.05;
+
+/// The band objective `Σ max(0, |q_j − mid_j|/half_j − LIMIT_BAND)² + max(0, 1 − |q_j|/SINGULAR_BAND)²`
+/// over the limited joints: zero inside the comfortable band.
+pub fn band_cost(model: &ArmModel, q: &[f64; NQ]) -> f64 {
+    (0..NQ)
+        .filter(|&k| model.is_limited(k))
+        .map(|k| {
+            let mid = 0.5 * (model.lower[k] + model.upper[k]);
+            let half = 0.5 * (model.upper[k] - model.lower[k]);
+            let over = ((q[k] - mid).abs() / half - LIMIT_BAND).max(0.0);
+            let near_zero = (1.0 - q[k].abs() / SINGULAR_BAND).max(0.0);
+            over * over + near_zero * near_zero
+        })
+        .sum()
+}
+
+/// Gradient of the band objective `Σ max(0, |q_j − mid_j|/half_j − LIMIT_BAND)²
+/// + max(0, 1 − |q_j|/SINGULAR_BAND)²` over the limited joints (zero inside the band).
+pub fn band_gradient(model: &ArmModel, q: &[f64; NQ]) -> SVector<f64, NQ> {
+    let mut grad = SVector::<f64, NQ>::zeros();
+    for k in 0..NQ {
+        if !model.is_limited(k) {
+            continue;
+        }
+        let mid = 0.5 * (model.lower[k] + model.upper[k]);
+        let half = 0.5 * (model.upper[k] - model.lower[k]);
+        let d = q[k] - mid;
+        let over = (d.abs() / half - LIMIT_BAND).max(0.0);
+        grad[k] += 2.0 * over * d.signum() / half;
+        let near_zero = (1.0 - q[k].abs() / SINGULAR_BAND).max(0.0);
+        if q[k] != 0.0 {
+            grad[k] -= 2.0 * near_zero * q[k].signum() / SINGULAR_BAND;
+        }
+    }
+    grad
+}
+
+/// Moves `q` along the Jacobian's null space down [`band_gradient`], by at most `max_step` rad per
+/// joint. Returns the new configuration (`q` itself inside the band).
 pub fn null_space_limit_step(
     model: &ArmModel,
     data: &mut ArmData,
     q: &[f64; NQ],
     max_step: f64,
 ) -> [f64; NQ] {
+    let grad = band_gradient(model, q);
+    if grad.amax() == 0.0 {
+        return *q;
+    }
     forward_kinematics(model, data, q);
     tool_jacobian(model, data);
     let j: SMatrix<f64, 6, NQ> = data.jacobian;
@@ -25,21 +77,15 @@ pub fn null_space_limit_step(
     let Some(chol) = jjt.cholesky() else {
         return *q;
     };
-    let mut grad = SVector::<f64, NQ>::zeros();
-    for k in 0..NQ {
-        if model.is_limited(k) {
-            let mid = 0.5 * (model.lower[k] + model.upper[k]);
-            let half = 0.5 * (model.upper[k] - model.lower[k]);
-            grad[k] = (q[k] - mid) / (half * half);
-        }
-    }
     // Projected gradient: (I − J⁺J) ∇H with J⁺ = Jᵀ (J Jᵀ + λ I)⁻¹.
     let projected = grad - j.transpose() * chol.solve(&(j * grad));
     let largest = projected.amax();
     if largest < 1e-9 {
         return *q;
     }
-    let scale = max_step / largest;
+    // Proportional to the projected gradient (never normalised: near a singularity the projection is
+    // small, and blowing it up to a full step would swing the aligned joints), capped at `max_step`.
+    let scale = NULL_SPACE_GAIN.min(max_step / largest);
     let mut out = *q;
     for k in 0..NQ {
         out[k] -= scale * projected[k];

@@ -455,3 +455,31 @@ fn invalid_model_files_name_the_field() {
         .to_string()
         .contains("invalid model file"));
 }
+
+/// FK, RNEA, ABA and CRBA share the joint transforms of one configuration: interleaving them over
+/// different configurations on one data must give exactly what fresh data gives.
+#[test]
+fn shared_joint_transforms_never_go_stale() {
+    let model = ArmModel::gen3();
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let mut shared = ArmData::new(&model);
+    let armature = [0.0; NQ];
+    for k in 0..200 {
+        let (q, qd, tau) = random_state(&mut rng, &model);
+        let base = random_base(&mut rng);
+        let mut fresh = ArmData::new(&model);
+        // A varying order: sometimes FK first (the physics step's order), sometimes ABA first.
+        if k % 2 == 0 {
+            forward_kinematics(&model, &mut shared, &q);
+        }
+        let qdd = *aba(&model, &mut shared, &q, &qd, &tau, &armature, &base);
+        let qdd_fresh = *aba(&model, &mut fresh, &q, &qd, &tau, &armature, &base);
+        assert_eq!(qdd, qdd_fresh, "ABA at sample {k}");
+        let bias = *rnea(&model, &mut shared, &q, &qd, &[0.0; NQ], &base);
+        let bias_fresh = *rnea(&model, &mut ArmData::new(&model), &q, &qd, &[0.0; NQ], &base);
+        assert_eq!(bias, bias_fresh, "RNEA at sample {k}");
+        forward_kinematics(&model, &mut shared, &q);
+        forward_kinematics(&model, &mut fresh, &q);
+        assert_eq!(shared.base_from_tool, fresh.base_from_tool, "FK at sample {k}");
+    }
+}

@@ -47,6 +47,13 @@ pub struct ArmData {
     pub tau: [f64; NQ],
     /// Joint accelerations (ABA output).
     pub qdd: [f64; NQ],
+    /// The configuration `x_parent` and `joint_sin_cos` were computed for (NaN: none yet). FK, RNEA,
+    /// ABA and CRBA at the same `q` share one computation: a physics step evaluates FK, the
+    /// feed-forward RNEA and ABA at one configuration. Only the kinematics functions write
+    /// `x_parent`; writing it by hand requires resetting this to NaN.
+    pub(crate) transforms_q: [f64; NQ],
+    /// `(sin qᵢ, cos qᵢ)` of `transforms_q`.
+    pub(crate) joint_sin_cos: [(f64, f64); NQ],
 }
 
 impl ArmData {
@@ -72,6 +79,8 @@ impl ArmData {
             jacobian: SMatrix::zeros(),
             tau: [0.0; NQ],
             qdd: [0.0; NQ],
+            transforms_q: [f64::NAN; NQ],
+            joint_sin_cos: [(0.0, 1.0); NQ],
         }
     }
 

@@ -1,8 +1,8 @@
 //! Forward kinematics: every link frame and the tool centre point in the base frame.
 
-use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
 
-use crate::math::{rot_z, Transform};
+use crate::math::Transform;
 use crate::model::{ArmModel, NQ};
 
 use super::ArmData;
@@ -13,8 +13,13 @@ use super::ArmData;
 /// so `X = (Rz(−qᵢ) E_placement, r_placement)`.
 #[inline]
 pub fn joint_transforms(model: &ArmModel, data: &mut ArmData, q: &[f64; NQ]) {
+    // Already computed for this very configuration (the transforms are a function of `q` alone).
+    if data.transforms_q == *q {
+        return;
+    }
     for i in 0..NQ {
         let (s, c) = q[i].sin_cos();
+        data.joint_sin_cos[i] = (s, c);
         let placement = &model.joint_placement[i];
         let e = &placement.e;
         // Rz(−q) · E: rows 0 and 1 mix, row 2 unchanged.
@@ -28,17 +33,16 @@ pub fn joint_transforms(model: &ArmModel, data: &mut ArmData, q: &[f64; NQ]) {
             r: placement.r,
         };
     }
+    data.transforms_q = *q;
 }
 
 /// Computes `data.x_parent`, `data.base_r_link`, `data.base_p_link` and `data.base_from_tool` for `q`.
 pub fn forward_kinematics(model: &ArmModel, data: &mut ArmData, q: &[f64; NQ]) {
+    joint_transforms(model, data, q);
     for i in 0..NQ {
-        let rz = rot_z(q[i]);
+        let (s, c) = data.joint_sin_cos[i];
+        let rz = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
         let placement = &model.joint_placement[i];
-        data.x_parent[i] = Transform {
-            e: rz.transpose() * placement.e,
-            r: placement.r,
-        };
         let parent_r = data.base_r_link[i];
         data.base_p_link[i + 1] = data.base_p_link[i] + parent_r * placement.r;
         data.base_r_link[i + 1] = parent_r * model.joint_placement_rotation[i] * rz;

@@ -210,6 +210,7 @@ impl Env {
             }
         }
         state.steps += 1;
+        world::refresh_worker_geoms(world, state);
         if error.is_none() {
             world::contact_check(world, state, config);
         }

@@ -11,7 +11,9 @@ use crate::dynamics::{
     forward_kinematics, rnea, step_arm, ArmData, ArmState, BaseMotion, StepParams,
 };
 use crate::model::{ArmModel, NQ};
-use crate::scene::avatar::{servo_step, AvatarData, AvatarModel, Side, GRAVITY};
+use crate::scene::avatar::{
+    avatar_geom_poses, servo_step_frames, AvatarData, AvatarModel, Side, GRAVITY,
+};
 use crate::scene::collision_world::{
     finger_width, tool_point, update_arm_geoms, update_world_geoms, SceneGeoms,
 };
@@ -294,11 +296,18 @@ pub fn holder_point(world: &World, state: &SimState, h: Holder) -> Point3<f64> {
     }
 }
 
-/// One physics step of `dt`. The worker's reference must already be set for this step.
+/// Writes the worker's geom poses (collision, drawing) from its body poses: [`physics_step`] leaves
+/// them for once per environment step ([`crate::env::Env::step`] calls this after its physics steps).
+pub fn refresh_worker_geoms(world: &World, state: &mut SimState) {
+    avatar_geom_poses(&world.avatar, &mut state.avatar);
+}
+
+/// One physics step of `dt`. The worker's reference must already be set for this step. The worker's
+/// geom poses are not updated (see [`refresh_worker_geoms`]).
 pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig) {
     let dt = config.dt;
     // 1. Worker: servo toward the script's reference, then its kinematics.
-    let _ = servo_step(&world.avatar, &mut state.avatar, dt);
+    let _ = servo_step_frames(&world.avatar, &mut state.avatar, dt);
     // 2. Arm bases ride on the torso (the arms' forward kinematics is current from the last step).
     world.update_bases(state);
     // 3. Grippers: first-order servos toward their targets.

@@ -50,10 +50,10 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 
 pub use super::avatar_kinematics::{
-    avatar_kinematics, hand_position, hand_position_jacobian, solve_hand_reach,
-    solve_hand_reach_with, ReachOptions,
+    avatar_frames, avatar_geom_poses, avatar_kinematics, hand_position, hand_position_jacobian,
+    solve_hand_reach, solve_hand_reach_with, ReachOptions,
 };
-pub use super::avatar_servo::servo_step;
+pub use super::avatar_servo::{servo_step, servo_step_frames};
 
 /// Number of avatar position channels: lift + 3 per arm.
 pub const NUM_CHANNELS: usize = 7;

@@ -23,6 +23,14 @@ use super::avatar::{
 /// * `model` - a validated avatar model.
 /// * `data` - data built from `model` by [`AvatarData::new`]; reads `q`, `qd`, `qdd`, writes the rest.
 pub fn avatar_kinematics(model: &AvatarModel, data: &mut AvatarData) {
+    avatar_frames(model, data);
+    avatar_geom_poses(model, data);
+}
+
+/// [`avatar_kinematics`] without the geom poses: joint values, body poses, hand sites, arm mounts and
+/// the torso's linear velocity and acceleration — what the physics needs every step. The geoms (for
+/// collision and drawing) follow with [`avatar_geom_poses`], once per environment step.
+pub fn avatar_frames(model: &AvatarModel, data: &mut AvatarData) {
     // Pass 1: joint values, in declaration order (coupling sources come first).
     for (j, joint) in model.joints.iter().enumerate() {
         data.joint_q[j] = match joint.drive {
@@ -49,10 +57,7 @@ pub fn avatar_kinematics(model: &AvatarModel, data: &mut AvatarData) {
         data.world_from_body[b] = pose;
     }
 
-    // Pass 3: geoms, sites, mounts.
-    for (g, geom) in model.geoms.iter().enumerate() {
-        data.world_from_geom[g] = data.world_from_body[geom.body] * geom.body_from_geom();
-    }
+    // Pass 3: sites, mounts.
     for side in Side::BOTH {
         let s = side.index();
         data.hand_pos[s] = Point3::from(data.world_from_body[model.hands[s]].translation.vector);
@@ -69,6 +74,13 @@ pub fn avatar_kinematics(model: &AvatarModel, data: &mut AvatarData) {
         .map_or_else(Vector3::z, |j| torso_rot * unit_axis(j.axis).into_inner());
     data.torso_lin_vel = lift_axis * data.qd[CH_LIFT];
     data.torso_lin_acc = lift_axis * data.qdd[CH_LIFT];
+}
+
+/// Writes every geom's world pose from the body poses (run [`avatar_frames`] first).
+pub fn avatar_geom_poses(model: &AvatarModel, data: &mut AvatarData) {
+    for (g, geom) in model.geoms.iter().enumerate() {
+        data.world_from_geom[g] = data.world_from_body[geom.body] * geom.body_from_geom();
+    }
 }
 
 /// World position of `side`'s hand site for lift `lift` and arm channels `q_arm = [shoulder1, shoulder2,

@@ -22,7 +22,9 @@
 //! `a_max` and continuous whenever the target is (the behaviour script feeds minimum-jerk references,
 //! [`super::motion::MinJerk`]); a step target makes it jump by at most `a_max`.
 
-use super::avatar::{avatar_kinematics, AvatarData, AvatarModel};
+#[cfg(doc)]
+use super::avatar::avatar_kinematics;
+use super::avatar::{avatar_frames, avatar_geom_poses, AvatarData, AvatarModel};
 use crate::error::{Error, Result};
 
 /// Advances every channel of `data` by `dt` seconds along its reference `data.target`, `target_vel`,
@@ -33,6 +35,18 @@ use crate::error::{Error, Result};
 /// # Errors
 /// [`Error::InvalidOption`] if `dt` is not finite and positive; `data` is unchanged then.
 pub fn servo_step(model: &AvatarModel, data: &mut AvatarData, dt: f64) -> Result<()> {
+    servo_step_frames(model, data, dt)?;
+    avatar_geom_poses(model, data);
+    Ok(())
+}
+
+/// [`servo_step`] that leaves the geom poses for later ([`avatar_frames`] instead of
+/// [`avatar_kinematics`]): the physics step's form; the environment writes the geoms once per
+/// environment step, before its collision queries.
+///
+/// # Errors
+/// As [`servo_step`].
+pub fn servo_step_frames(model: &AvatarModel, data: &mut AvatarData, dt: f64) -> Result<()> {
     if !(dt.is_finite() && dt > 0.0) {
         return Err(Error::InvalidOption {
             name: "dt".into(),
@@ -60,6 +74,6 @@ pub fn servo_step(model: &AvatarModel, data: &mut AvatarData, dt: f64) -> Result
         data.qd[i] = v_new;
         data.qdd[i] = (v_new - v) / dt;
     }
-    avatar_kinematics(model, data);
+    avatar_frames(model, data);
     Ok(())
 }

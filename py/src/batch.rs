@@ -90,6 +90,19 @@ impl BatchEnv {
         }
         Ok(obs.to_owned_array().into_pyarray(py))
     }
+
+    /// Writes env `i`'s observation `obs` into its row of the obs buffer.
+    fn write_obs_row(&self, py: Python<'_>, i: usize, obs: &[f32]) -> PyResult<()> {
+        let buf = self.buffers.obs.bind(py);
+        let mut rw = buf
+            .try_readwrite()
+            .map_err(|e| errors::busy(py, "obs buffer", e))?;
+        let all = rw
+            .as_slice_mut()
+            .map_err(|e| errors::busy(py, "obs buffer", e))?;
+        all[i * self.layout.size..(i + 1) * self.layout.size].copy_from_slice(obs);
+        Ok(())
+    }
 }
 
 #[pymethods]
@@ -196,16 +209,7 @@ impl BatchEnv {
                     .map(<[f32]>::to_vec)
             })?
             .map_err(|e| errors::to_py(py, e))?;
-        let buf = self.buffers.obs.bind(py);
-        {
-            let mut rw = buf
-                .try_readwrite()
-                .map_err(|e| errors::busy(py, "obs buffer", e))?;
-            let all = rw
-                .as_slice_mut()
-                .map_err(|e| errors::busy(py, "obs buffer", e))?;
-            all[i * self.layout.size..(i + 1) * self.layout.size].copy_from_slice(&obs);
-        }
+        self.write_obs_row(py, i, &obs)?;
         Ok(PyArray1::from_vec(py, obs))
     }
 
@@ -406,15 +410,7 @@ impl BatchEnv {
                 Ok::<_, env_core::Error>(env.observation().to_vec())
             })?
             .map_err(|e| errors::to_py(py, e))?;
-        let buf = self.buffers.obs.bind(py);
-        let mut rw = buf
-            .try_readwrite()
-            .map_err(|e| errors::busy(py, "obs buffer", e))?;
-        let all = rw
-            .as_slice_mut()
-            .map_err(|e| errors::busy(py, "obs buffer", e))?;
-        all[i * self.layout.size..(i + 1) * self.layout.size].copy_from_slice(&obs);
-        Ok(())
+        self.write_obs_row(py, i, &obs)
     }
 
     /// An RGB frame `(height, width, 3)` uint8 of env `i` (camera as `Env.render`).

@@ -211,74 +211,14 @@ impl BatchEnv {
         terminated_out: &mut [bool],
         truncated_out: &mut [bool],
     ) -> Result<()> {
-        let n = self.envs.len();
-        let lengths: [(&'static str, usize, usize); 6] = [
-            ("actions", actions.len(), n * ACTION_SIZE),
-            ("active", active.len(), n),
-            ("obs_out", obs_out.len(), n * self.obs_size),
-            ("reward_out", reward_out.len(), n),
-            ("terminated_out", terminated_out.len(), n),
-            ("truncated_out", truncated_out.len(), n),
-        ];
-        for (name, got, expected) in lengths {
-            if got != expected {
-                return Err(Error::WrongLength {
-                    name,
-                    got,
-                    expected,
-                });
-            }
-        }
-        let bad_row = actions
-            .chunks_exact(ACTION_SIZE)
-            .zip(active)
-            .position(|(row, &on)| on && row.iter().any(|a| !a.is_finite()));
-        if let Some(index) = bad_row {
-            return Err(Error::NonFinite {
-                name: "actions row",
-                index,
-            });
-        }
-        if let Some(i) = (0..n).find(|&i| active[i] && self.envs[i].is_done()) {
-            let why = if self.envs[i].state().is_none() {
-                "was never reset"
-            } else {
-                "has ended its episode"
-            };
-            return Err(Error::InvalidCall(format!(
-                "env {i} {why}; call reset_one({i}, seed) before step()"
-            )));
-        }
-        let obs_size = self.obs_size;
-        let envs = &mut self.envs;
-        let infos = &mut self.infos;
-        self.pool.install(|| {
-            (
-                envs.par_iter_mut(),
-                infos.par_iter_mut(),
-                actions.par_chunks_exact(ACTION_SIZE),
-                active.par_iter(),
-                obs_out.par_chunks_exact_mut(obs_size),
-                reward_out.par_iter_mut(),
-                terminated_out.par_iter_mut(),
-                truncated_out.par_iter_mut(),
-            )
-                .into_par_iter()
-                .try_for_each(
-                    |(env, info, action, &on, obs, reward, terminated, truncated)| {
-                        if !on {
-                            return Ok(());
-                        }
-                        let r = env.step(action)?;
-                        obs.copy_from_slice(env.observation());
-                        *reward = r.reward;
-                        *terminated = r.terminated;
-                        *truncated = r.truncated;
-                        *info = Some(r.info);
-                        Ok(())
-                    },
-                )
-        })
+        self.step_rows(
+            actions,
+            Some(active),
+            obs_out,
+            reward_out,
+            terminated_out,
+            truncated_out,
+        )
     }
 
     /// Steps every env with its row of `actions` (N × 16, row-major) in parallel, writing observations
@@ -297,9 +237,31 @@ impl BatchEnv {
         terminated_out: &mut [bool],
         truncated_out: &mut [bool],
     ) -> Result<()> {
+        self.step_rows(
+            actions,
+            None,
+            obs_out,
+            reward_out,
+            terminated_out,
+            truncated_out,
+        )
+    }
+
+    /// [`BatchEnv::step`] (`active` = `None`: every env) and [`BatchEnv::step_masked`]: validates the
+    /// whole batch, then steps the active envs in parallel.
+    fn step_rows(
+        &mut self,
+        actions: &[f32],
+        active: Option<&[bool]>,
+        obs_out: &mut [f32],
+        reward_out: &mut [f64],
+        terminated_out: &mut [bool],
+        truncated_out: &mut [bool],
+    ) -> Result<()> {
         let n = self.envs.len();
-        let lengths: [(&'static str, usize, usize); 5] = [
+        let lengths: [(&'static str, usize, usize); 6] = [
             ("actions", actions.len(), n * ACTION_SIZE),
+            ("active", active.map_or(n, <[bool]>::len), n),
             ("obs_out", obs_out.len(), n * self.obs_size),
             ("reward_out", reward_out.len(), n),
             ("terminated_out", terminated_out.len(), n),
@@ -314,13 +276,18 @@ impl BatchEnv {
                 });
             }
         }
-        if let Some(index) = actions.iter().position(|a| !a.is_finite()) {
+        let on = |i: usize| active.is_none_or(|a| a[i]);
+        let bad_row = actions
+            .chunks_exact(ACTION_SIZE)
+            .enumerate()
+            .position(|(i, row)| on(i) && row.iter().any(|a| !a.is_finite()));
+        if let Some(index) = bad_row {
             return Err(Error::NonFinite {
                 name: "actions row",
-                index: index / ACTION_SIZE,
+                index,
             });
         }
-        if let Some(i) = self.envs.iter().position(Env::is_done) {
+        if let Some(i) = (0..n).find(|&i| on(i) && self.envs[i].is_done()) {
             let why = if self.envs[i].state().is_none() {
                 "was never reset"
             } else {
@@ -335,7 +302,7 @@ impl BatchEnv {
         let infos = &mut self.infos;
         self.pool.install(|| {
             (
-                envs.par_iter_mut(),
+                envs.par_iter_mut().enumerate(),
                 infos.par_iter_mut(),
                 actions.par_chunks_exact(ACTION_SIZE),
                 obs_out.par_chunks_exact_mut(obs_size),
@@ -345,7 +312,10 @@ impl BatchEnv {
             )
                 .into_par_iter()
                 .try_for_each(
-                    |(env, info, action, obs, reward, terminated, truncated)| {
+                    |((i, env), info, action, obs, reward, terminated, truncated)| {
+                        if !on(i) {
+                            return Ok(());
+                        }
                         let r = env.step(action)?;
                         obs.copy_from_slice(env.observation());
                         *reward = r.reward;

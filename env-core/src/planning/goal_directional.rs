@@ -13,16 +13,15 @@
 
 use rand::Rng;
 
-use super::extend::{Extend, Stepper};
 use super::options::PlannerOptions;
 use super::result::PlanResult;
 use super::rrt_connect::rrt_connect;
-use super::rrt_connect::TREE_CAPACITY;
-use super::sampler::BoxSampler;
+use super::sampler::{BoxSampler, StartSampler};
 use super::space::Space;
-use super::tree::Tree;
 
-/// Runs goal-directional RRT-Connect. Start and goal are already validated and known free.
+/// Runs goal-directional RRT-Connect. Start and goal are already validated and known free. With
+/// `sample_area_growth > 1` the start tree's sample area widens by that factor each time its
+/// extension is trapped (until it covers the whole space, where it is RRT-Connect).
 pub(crate) fn goal_directional_rrt_connect<R: Rng + ?Sized>(
     space: &Space,
     start: &[f64],
@@ -31,75 +30,20 @@ pub(crate) fn goal_directional_rrt_connect<R: Rng + ?Sized>(
     rng: &mut R,
     is_free: &mut dyn FnMut(&[f64]) -> bool,
 ) -> PlanResult {
-    if options.sample_area_growth <= 1.0 {
-        let sample_area = BoxSampler::around(goal, options.sample_area_half_width, space);
-        let whole = BoxSampler::whole(space);
-        return rrt_connect(start, goal, &sample_area, &whole, options, rng, is_free);
-    }
-    adaptive(space, start, goal, options, rng, is_free)
-}
-
-/// Goal-directional RRT-Connect whose sample area grows by `sample_area_growth` each time the start
-/// tree's extension is trapped (until it covers the whole space, where it is RRT-Connect).
-fn adaptive<R: Rng + ?Sized>(
-    space: &Space,
-    start: &[f64],
-    goal: &[f64],
-    options: &PlannerOptions,
-    rng: &mut R,
-    is_free: &mut dyn FnMut(&[f64]) -> bool,
-) -> PlanResult {
-    let dim = start.len();
-    let mut start_tree = Tree::new(start, TREE_CAPACITY);
-    let mut goal_tree = Tree::new(goal, TREE_CAPACITY);
-    let mut stepper = Stepper::new(
-        dim,
-        options.step_size,
-        options.edge_resolution,
-        options.connect_tolerance,
-    );
-    let mut q_rand = vec![0.0; dim];
-    let max_width = space
-        .upper()
-        .iter()
-        .zip(space.lower())
-        .map(|(u, l)| u - l)
-        .fold(0.0, f64::max);
-    let mut half_width = options.sample_area_half_width;
-    let mut area = BoxSampler::around(goal, half_width, space);
+    let mut sample_area = if options.sample_area_growth > 1.0 {
+        StartSampler::widening(
+            goal,
+            options.sample_area_half_width,
+            options.sample_area_growth,
+            space,
+        )
+    } else {
+        StartSampler::fixed(BoxSampler::around(
+            goal,
+            options.sample_area_half_width,
+            space,
+        ))
+    };
     let whole = BoxSampler::whole(space);
-    let mut a_is_start = true;
-    for iteration in 1..=options.max_iterations {
-        let (tree_a, tree_b) = if a_is_start {
-            (&mut start_tree, &mut goal_tree)
-        } else {
-            (&mut goal_tree, &mut start_tree)
-        };
-        if options.goal_bias > 0.0 && rng.random::<f64>() < options.goal_bias {
-            q_rand.copy_from_slice(tree_b.root());
-        } else if a_is_start {
-            area.sample(rng, &mut q_rand);
-        } else {
-            whole.sample(rng, &mut q_rand);
-        }
-        match stepper.extend(tree_a, &q_rand, is_free) {
-            Extend::Reached(i) | Extend::Advanced(i) => {
-                if let Extend::Reached(j) = stepper.connect(tree_b, tree_a.node(i), is_free) {
-                    return if a_is_start {
-                        PlanResult::joined(tree_a, i, tree_b, j, iteration)
-                    } else {
-                        PlanResult::joined(tree_b, j, tree_a, i, iteration)
-                    };
-                }
-            }
-            Extend::Trapped => {
-                if a_is_start && half_width < max_width {
-                    half_width *= options.sample_area_growth;
-                    area = BoxSampler::around(goal, half_width, space);
-                }
-            }
-        }
-        a_is_start = !a_is_start;
-    }
-    PlanResult::exhausted(&start_tree, &goal_tree, options.max_iterations)
+    rrt_connect(start, goal, &mut sample_area, &whole, options, rng, is_free)
 }

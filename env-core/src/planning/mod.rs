@@ -118,7 +118,15 @@ pub fn plan<R: Rng + ?Sized>(
             ),
             Method::RrtConnect => {
                 let whole = BoxSampler::whole(space);
-                rrt_connect::rrt_connect(start, goal, &whole, &whole, options, rng, &mut counted)
+                rrt_connect::rrt_connect(
+                    start,
+                    goal,
+                    &mut sampler::StartSampler::fixed(whole.clone()),
+                    &whole,
+                    options,
+                    rng,
+                    &mut counted,
+                )
             }
             Method::GoalDirectionalRrtConnect => goal_directional::goal_directional_rrt_connect(
                 space,

@@ -52,3 +52,71 @@ impl BoxSampler {
         }
     }
 }
+
+/// The start tree's sampler in the swap loop: a fixed box, or the goal-directional sample area that
+/// widens by a factor each time the start tree's extension is trapped, until it covers the whole space.
+#[derive(Debug, Clone)]
+pub(crate) struct StartSampler<'a> {
+    area: BoxSampler,
+    widening: Option<Widening<'a>>,
+}
+
+#[derive(Debug, Clone)]
+struct Widening<'a> {
+    space: &'a Space,
+    center: &'a [f64],
+    half_width: f64,
+    factor: f64,
+    max_width: f64,
+}
+
+impl<'a> StartSampler<'a> {
+    /// A sampler that never changes.
+    pub(crate) fn fixed(area: BoxSampler) -> Self {
+        Self {
+            area,
+            widening: None,
+        }
+    }
+
+    /// The sample area `center ± half_width`, widened by `factor` (> 1) on each [`StartSampler::trapped`].
+    pub(crate) fn widening(
+        center: &'a [f64],
+        half_width: f64,
+        factor: f64,
+        space: &'a Space,
+    ) -> Self {
+        let max_width = space
+            .upper()
+            .iter()
+            .zip(space.lower())
+            .map(|(u, l)| u - l)
+            .fold(0.0, f64::max);
+        Self {
+            area: BoxSampler::around(center, half_width, space),
+            widening: Some(Widening {
+                space,
+                center,
+                half_width,
+                factor,
+                max_width,
+            }),
+        }
+    }
+
+    /// Writes a uniform sample of the current area into `out` `(dim)`.
+    #[inline]
+    pub(crate) fn sample<R: Rng + ?Sized>(&self, rng: &mut R, out: &mut [f64]) {
+        self.area.sample(rng, out);
+    }
+
+    /// The start tree's extension was trapped: widen the area (if widening and not yet the whole space).
+    pub(crate) fn trapped(&mut self) {
+        if let Some(w) = &mut self.widening {
+            if w.half_width < w.max_width {
+                w.half_width *= w.factor;
+                self.area = BoxSampler::around(w.center, w.half_width, w.space);
+            }
+        }
+    }
+}

@@ -476,10 +476,20 @@ fn shared_joint_transforms_never_go_stale() {
         let qdd_fresh = *aba(&model, &mut fresh, &q, &qd, &tau, &armature, &base);
         assert_eq!(qdd, qdd_fresh, "ABA at sample {k}");
         let bias = *rnea(&model, &mut shared, &q, &qd, &[0.0; NQ], &base);
-        let bias_fresh = *rnea(&model, &mut ArmData::new(&model), &q, &qd, &[0.0; NQ], &base);
+        let bias_fresh = *rnea(
+            &model,
+            &mut ArmData::new(&model),
+            &q,
+            &qd,
+            &[0.0; NQ],
+            &base,
+        );
         assert_eq!(bias, bias_fresh, "RNEA at sample {k}");
         forward_kinematics(&model, &mut shared, &q);
         forward_kinematics(&model, &mut fresh, &q);
-        assert_eq!(shared.base_from_tool, fresh.base_from_tool, "FK at sample {k}");
+        assert_eq!(
+            shared.base_from_tool, fresh.base_from_tool,
+            "FK at sample {k}"
+        );
     }
 }

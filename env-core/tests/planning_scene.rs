@@ -93,6 +93,49 @@ fn fast_validity_check_follows_scene_changes() {
 }
 
 #[test]
+fn fast_validity_check_follows_the_worker_moving_the_arm_bases() {
+    let (_, start, goal, obstacles) = benchmark_query().unwrap();
+    let mut scene = query_scene(&obstacles, AvatarPose::Standing).unwrap();
+    let standing = scene.avatar_channels();
+    let squatting = query_scene(&obstacles, AvatarPose::Squatting)
+        .unwrap()
+        .avatar_channels();
+    let mut rng = ChaCha8Rng::seed_from_u64(22);
+    let mut changed = 0;
+    for i in 0..300 {
+        // The same joint angles before and after the worker squats: the bases (and so every arm
+        // geom) moved although q did not.
+        let q = sample(&scene, &start, &goal, &mut rng);
+        scene.set_avatar(&standing).unwrap();
+        let before = scene.is_valid(&q);
+        scene.set_avatar(&squatting).unwrap();
+        let after = scene.is_valid(&q);
+        assert_eq!(after, scene.is_valid_exhaustive(&q), "sample {i}");
+        changed += usize::from(before != after);
+    }
+    assert!(
+        changed > 10,
+        "squatting changed only {changed} of 300 outcomes"
+    );
+}
+
+#[test]
+fn fast_validity_check_with_one_arm_held_still() {
+    // The expert plans one arm at a time: the other arm's geoms are posed once and reused.
+    let (mut scene, start, goal, _) = benchmark_query().unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    for i in 0..1500 {
+        let mut q = sample(&scene, &start, &goal, &mut rng);
+        q[..7].copy_from_slice(&start[..7]);
+        assert_eq!(
+            scene.is_valid(&q),
+            scene.is_valid_exhaustive(&q),
+            "sample {i}"
+        );
+    }
+}
+
+#[test]
 fn reach_culling_drops_pairs_but_never_a_reachable_one() {
     let (mut scene, _, _, _) = benchmark_query().unwrap();
     let kept = scene.reachable_pairs();

@@ -44,6 +44,9 @@ pub struct PlanningScene {
     /// The pairs [`PlanningScene::is_valid`] tests (the active arm pairs that some configuration can
     /// bring within the margin), prepared for the margin; `None`: to be rebuilt (the scene changed).
     sweep: Option<MarginSweep>,
+    /// Per arm: the joint angles and finger width its geoms are posed at (NaN: not posed). An arm
+    /// that does not move between checks (the expert plans one arm at a time) is not re-posed.
+    posed: [([f64; NQ], f64); 2],
     /// Margin used by [`PlanningScene::is_valid`] (m).
     pub margin: f64,
     /// Number of validity checks made.
@@ -108,6 +111,7 @@ impl PlanningScene {
             holding: [false; 2],
             arm_reach: Vec::new(),
             sweep: None,
+            posed: [([f64::NAN; NQ], f64::NAN); 2],
             margin: PLANNING_MARGIN,
             checks: 0,
         };
@@ -130,6 +134,8 @@ impl PlanningScene {
             &self.tube,
         );
         self.sweep = None;
+        // The arm bases ride on the worker: re-pose both arms at the next check.
+        self.posed = [([f64::NAN; NQ], f64::NAN); 2];
         Ok(())
     }
 
@@ -196,6 +202,11 @@ impl PlanningScene {
         self.sweep.as_ref().map_or(0, MarginSweep::len)
     }
 
+    /// The worker's channel positions the scene is posed at.
+    pub fn avatar_channels(&self) -> Channels {
+        self.avatar_data.q
+    }
+
     /// World pose of arm `arm`'s base.
     pub fn world_from_base(&self, arm: usize) -> Isometry3<f64> {
         self.world_from_base[arm]
@@ -210,9 +221,11 @@ impl PlanningScene {
         sweep.any_within(&self.collision, &mut self.data).is_none()
     }
 
-    /// [`PlanningScene::is_valid`] without the reach culling and the prepared sweep: every active arm
-    /// pair scanned by [`any_within`]. The reference the fast check is tested against.
+    /// [`PlanningScene::is_valid`] without the reach culling, the prepared sweep and the pose cache:
+    /// both arms posed afresh, every active arm pair scanned by [`any_within`]. The reference the fast check is tested against.
     pub fn is_valid_exhaustive(&mut self, q: &[f64]) -> bool {
+        // Pose both arms afresh, so that the reference does not share the fast check's pose cache.
+        self.posed = [([f64::NAN; NQ], f64::NAN); 2];
         self.pose_arms(q);
         any_within(
             &self.collision,
@@ -229,8 +242,12 @@ impl PlanningScene {
             let qa: &[f64; NQ] = q[arm * NQ..(arm + 1) * NQ]
                 .try_into()
                 .expect("14-D configuration");
-            forward_kinematics(&self.arm, &mut self.arm_data[arm], qa);
             let w = finger_width(self.gripper[arm], self.holding[arm], self.tube_model.radius);
+            if self.posed[arm] == (*qa, w) {
+                continue;
+            }
+            self.posed[arm] = (*qa, w);
+            forward_kinematics(&self.arm, &mut self.arm_data[arm], qa);
             update_arm_geoms(
                 &self.collision,
                 &self.geoms,

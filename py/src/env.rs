@@ -8,7 +8,9 @@ use std::sync::{Mutex, PoisonError};
 use env_core::env::{EnvConfig, ObservationLayout, ResetOptions, SimState, StepInfo, ACTION_SIZE};
 use env_core::task::TaskVariant;
 use env_core::Error;
-use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArray3, PyArrayLikeDyn, PyArrayMethods};
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLikeDyn, PyArrayMethods,
+};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -70,17 +72,29 @@ pub fn info_dict<'py>(py: Python<'py>, info: &StepInfo) -> PyResult<Bound<'py, P
     if info.tracking_error_yz.is_finite() {
         d.set_item(intern!(py, "tracking_error_yz"), info.tracking_error_yz)?;
     }
-    let forces: Vec<f64> = info.grasp_forces.iter().flatten().copied().collect();
     d.set_item(
         intern!(py, "grasp_forces"),
-        PyArray1::from_vec(py, forces).reshape([4, 3])?,
+        numpy::ndarray::Array2::from_shape_fn((4, 3), |(h, k)| info.grasp_forces[h][k])
+            .into_pyarray(py),
     )?;
-    let terms = PyDict::new(py);
-    for (name, value) in env_core::env::RewardTerms::NAMES
+    // The term names as interned keys (built once per process), in `RewardTerms::NAMES` order.
+    let names = [
+        intern!(py, "progress"),
+        intern!(py, "tracking"),
+        intern!(py, "tilt"),
+        intern!(py, "effort"),
+        intern!(py, "contact"),
+        intern!(py, "stage"),
+        intern!(py, "success"),
+        intern!(py, "drop"),
+    ];
+    debug_assert!(names
         .iter()
-        .zip(info.reward_terms.values())
-    {
-        terms.set_item(*name, value)?;
+        .zip(env_core::env::RewardTerms::NAMES)
+        .all(|(k, n)| k.to_str().is_ok_and(|k| k == n)));
+    let terms = PyDict::new(py);
+    for (name, value) in names.iter().zip(info.reward_terms.values()) {
+        terms.set_item(name, value)?;
     }
     d.set_item(intern!(py, "reward_terms"), terms)?;
     if let Some(f) = &info.failure {

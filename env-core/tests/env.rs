@@ -328,6 +328,28 @@ fn pulling_the_gripper_off_the_hand_costs_the_drop_penalty() {
 }
 
 #[test]
+fn a_waiting_worker_holds_still_up_to_its_tremor() {
+    // Reach-v0: the worker squats holding the tube and waits for the robot, which does nothing here.
+    // The tremor (≈ 3 mm at the hand) must oscillate about the pose, not add up into a drift.
+    use env_core::scene::avatar::Side;
+    for seed in 0..5 {
+        let mut env = env(TaskVariant::Reach);
+        env.reset(seed, ResetOptions::default()).unwrap();
+        let start = state(&env).avatar.hand(Side::Right);
+        let mut largest = 0.0f64;
+        for _ in 0..250 {
+            let r = env.step(&ZERO).unwrap();
+            largest = largest.max((state(&env).avatar.hand(Side::Right) - start).norm());
+            assert!(!r.terminated, "seed {seed}: {:?}", r.info.failure);
+        }
+        assert!(
+            largest < 6e-3,
+            "seed {seed}: the waiting hand moved {largest} m"
+        );
+    }
+}
+
+#[test]
 fn two_holders_lift_the_tube_and_report_grasp_forces() {
     // Zero action: the worker drags the passive arm along; disable the tracing failure for this test.
     let mut config = EnvConfig::for_task(TaskVariant::Trace);

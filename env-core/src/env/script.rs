@@ -232,6 +232,11 @@ pub struct ScriptState {
     pub phase: u8,
     /// Time spent in the current phase (s).
     pub phase_time: f64,
+    /// The worker's reference of the last step *before* tremor (`None` until the first step: then
+    /// the servo target is used). Waiting holds this, so the tremor oscillates about a fixed pose
+    /// instead of being summed into a drift.
+    #[serde(default)]
+    pub reference: Option<Channels>,
 }
 
 impl ScriptState {
@@ -242,6 +247,7 @@ impl ScriptState {
             motion_time: 0.0,
             phase: 0,
             phase_time: 0.0,
+            reference: None,
         }
     }
 

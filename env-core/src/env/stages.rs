@@ -27,14 +27,21 @@ fn advance(state: &mut SimState, config: &EnvConfig, completed: &mut usize) {
     if let Some(next) = state.stage.next() {
         state.stage = next;
         state.stage_time = 0.0;
+        let reference = state.script.reference;
         state.script = ScriptState::idle();
+        state.script.reference = reference;
         state.metrics.stage_start_time[next as usize] = state.time;
         state.prev_potential = None;
     }
 }
 
+/// The worker's reference without tremor: where it is (or was last) heading.
+fn reference(state: &SimState) -> Channels {
+    state.script.reference.unwrap_or(state.avatar.target)
+}
+
 fn start(state: &mut SimState, to: Channels, duration: f64) {
-    let from = state.avatar.target;
+    let from = reference(state);
     let _ = state.script.start_motion(from, to, duration);
 }
 
@@ -76,7 +83,7 @@ pub fn drive_worker(world: &World, state: &mut SimState, config: &EnvConfig) -> 
                     _ => {
                         let mut hold = keys[key::HOLD];
                         // The right arm stays where the exchange left it.
-                        hold[1..4].copy_from_slice(&state.avatar.target[1..4]);
+                        hold[1..4].copy_from_slice(&reference(state)[1..4]);
                         (hold, dur[5])
                     }
                 };
@@ -90,7 +97,7 @@ pub fn drive_worker(world: &World, state: &mut SimState, config: &EnvConfig) -> 
                 if state.script.motion.is_none() {
                     let tube = state.tube;
                     let tube_model = config.tube;
-                    let reach = left_exchange_reach(&world.avatar, &state.avatar.target, |p| {
+                    let reach = left_exchange_reach(&world.avatar, &reference(state), |p| {
                         tube.axis_point(tube.closest_arc(&tube_model, p))
                     });
                     start(state, reach, 0.6 * dur[4]);
@@ -99,7 +106,7 @@ pub fn drive_worker(world: &World, state: &mut SimState, config: &EnvConfig) -> 
                     if state.grasps.holds(Holder::LeftHand) {
                         state.hand_closed[0] = false;
                         state.script.phase = 1;
-                        let mut down = state.avatar.target;
+                        let mut down = reference(state);
                         down[1..4].copy_from_slice(&STAND_GRAB.channels[1..4]);
                         start(state, down, 0.4 * dur[4]);
                     }
@@ -149,8 +156,9 @@ pub fn drive_worker(world: &World, state: &mut SimState, config: &EnvConfig) -> 
             let s = m.sample(t);
             (s.pos, s.vel, s.acc)
         }
-        None => (state.avatar.target, [0.0; 7], [0.0; 7]),
+        None => (reference(state), [0.0; 7], [0.0; 7]),
     };
+    state.script.reference = Some(pos);
     state.script.motion_time += dt;
     let mut shaken = pos;
     state.episode.tremor.add_to(state.time, &mut shaken);

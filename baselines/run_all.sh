@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduces baselines/results/ (the runs of baselines/README.md), two training processes at a time.
 #   bash baselines/run_all.sh            # every phase, in order (≈ 97 min of training on 2 cores)
-#   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | report
+#   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | eval_models | report
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -32,6 +32,14 @@ phase() {
           [ "$p" = zero ] && [ "$env" = Assembly ] && continue
           $PY baselines/evaluate.py --policy $p --env "srl_gym/$env-v0" --episodes 20 --json "$RES/eval_${p}_${low}.json"
         done
+      done ;;
+    eval_models)  # re-evaluate every trained model on the current build (after an env change)
+      for m in "$RUNS"/*/final_model.zip; do
+        run=$(basename "$(dirname "$m")")          # e.g. ppo-shaped_trace_s0
+        env=$(echo "$run" | sed -E 's/^[^_]+_([a-z]+)_s[0-9]+$/\1/')
+        id="srl_gym/$(echo "${env:0:1}" | tr a-z A-Z)${env:1}-v0"
+        $PY baselines/evaluate.py --policy "$m" --env "$id" --episodes 20 --json "$RES/eval_$run.json" \
+          > "$RUNS/logs/eval_$run.txt"
       done ;;
     report)
       $PY baselines/plot.py --runs "$RUNS" --out "$RES"

@@ -56,7 +56,10 @@ pub struct ExpertOptions {
     /// schedule back (rad).
     pub max_joint_jump: f64,
     /// Largest null-space step per control step that keeps the tracing arm's limited joints away
-    /// from their limits and from the singular zero (rad; see `redundancy`).
+    /// from their limits and from the singular zero (rad; see `redundancy`). 0 (off) by default:
+    /// with the joint targets held to the velocity limits the tracer stays clear of the limits
+    /// without it (600 seeded Trace/Assembly episodes, worst y–z error 8.7 mm), while at 0.02 the
+    /// self-motion it adds near a straight elbow drove J3 to its velocity limit (19 mm).
     pub null_space_step: f64,
     /// Seed of the expert's own RNG (planner, IK restarts).
     pub seed: u64,
@@ -77,7 +80,7 @@ impl Default for ExpertOptions {
             descend_time: 1.2,
             lookahead: 0.02,
             replan_threshold: 0.05,
-            null_space_step: 0.02,
+            null_space_step: 0.0,
             max_joint_jump: 0.02,
             seed: 0,
         }
@@ -567,14 +570,18 @@ impl Expert {
         };
         let base_rot = self.main_grasp_rotation(o, s_goal);
         let _ = self.scene.set_avatar(&o.channels);
-        // Redundancy: first slide along the self-motion manifold away from the joint limits, then
-        // solve the new tracing point from there.
-        let seed = null_space_limit_step(
-            &self.scene.arm,
-            &mut self.arm_data,
-            &self.targets[0],
-            self.options.null_space_step,
-        );
+        // Redundancy (optional): first slide along the self-motion manifold into the joints'
+        // comfortable band, then solve the new tracing point from there.
+        let seed = if self.options.null_space_step > 0.0 {
+            null_space_limit_step(
+                &self.scene.arm,
+                &mut self.arm_data,
+                &self.targets[0],
+                self.options.null_space_step,
+            )
+        } else {
+            self.targets[0]
+        };
         // Position first: the orientation schedule advances only as far as the arm can follow
         // smoothly (no joint jumping more than `max_joint_jump` in one control step); where it cannot,
         // the orientation waits and catches up later.

@@ -5,8 +5,10 @@
 //! Gen3, J2 = 0 lines J1 up with J3, J4 = 0 straightens the elbow and J6 = 0 lines J5 up with J7, the
 //! arm's three singular configurations. A plain mid-range objective would pull every limited joint to
 //! zero (their ranges are symmetric), straight into those singularities, where following the hand
-//! takes J1/J3 (or J5/J7) swinging at their velocity limits. The tracer applies the step after each
-//! IK solve, so a long tracing motion drifts neither onto a limit nor onto a singularity.
+//! takes J1/J3 (or J5/J7) swinging at their velocity limits (the first tracer did exactly that: 34 mm
+//! worst y–z error). The tracer applies the step before each IK solve when
+//! `ExpertOptions::null_space_step` > 0; it is off by default, the tracer needing it on none of the
+//! measured episodes.
 
 use nalgebra::{SMatrix, SVector};
 

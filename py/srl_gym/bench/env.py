@@ -20,6 +20,7 @@ import argparse
 import json
 import platform
 import re
+import statistics
 import time
 import xml.etree.ElementTree as ET
 from collections.abc import Callable
@@ -36,13 +37,21 @@ ENV_ID = "srl_gym/Assembly-v0"
 MODES = ("joint_delta", "joint_position", "torque")
 
 
+REPEATS = 5
+"""Timing windows per measurement; each figure is their median."""
+
+
 def rate(step: Callable[[], int], min_time: float) -> float:
-    """Calls ``step`` (which returns how many steps it did) for at least ``min_time`` s; steps per second."""
+    """Steps per second of ``step`` (which returns how many steps it did): the median over ``REPEATS``
+    windows of at least ``min_time`` s each."""
     step()  # warm-up
-    n, t0 = 0, time.perf_counter()
-    while (elapsed := time.perf_counter() - t0) < min_time:
-        n += step()
-    return n / elapsed
+    rates = []
+    for _ in range(REPEATS):
+        n, t0 = 0, time.perf_counter()
+        while (elapsed := time.perf_counter() - t0) < min_time:
+            n += step()
+        rates.append(n / elapsed)
+    return statistics.median(rates)
 
 
 def core_rate(frame_skip: int, min_time: float) -> float:
@@ -232,6 +241,7 @@ def measure(min_time: float) -> dict[str, Any]:
                     "python": platform.python_version()},
         "srl_gym": srl_gym.__version__,
         "min_time_s": min_time,
+        "repeats": REPEATS,
         "rows": rows,
     }
 
@@ -248,7 +258,9 @@ def print_table(result: dict[str, Any]) -> None:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--min-time", type=float, default=1.0, help="seconds per measurement (default 1)")
+    parser.add_argument("--min-time", type=float, default=0.3,
+                        help=f"seconds per timing window; each figure is the median of {REPEATS} "
+                        "(default 0.3)")
     parser.add_argument("--json", type=Path, default=None, metavar="FILE", help="write results as JSON")
 
 

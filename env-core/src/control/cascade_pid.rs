@@ -346,6 +346,29 @@ pub fn cascade_pid(
             allowed: "finite and > 0".into(),
         });
     }
+    cascade_pid_unchecked(
+        gains, state, q_target, qd_ff, q_measured, dt, tau_ff, tau_limit, tau_out,
+    );
+    Ok(())
+}
+
+/// [`cascade_pid`] without its entry checks, for the physics step, whose inputs are the simulator's
+/// own fixed-size, finite buffers (checked once per step by the divergence test). Lengths must be
+/// equal and `dt` finite and positive; nothing is validated here.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn cascade_pid_unchecked(
+    gains: &CascadePidGains,
+    state: &mut CascadePidState,
+    q_target: &[f64],
+    qd_ff: Option<&[f64]>,
+    q_measured: &[f64],
+    dt: f64,
+    tau_ff: Option<&[f64]>,
+    tau_limit: &[f64],
+    tau_out: &mut [f64],
+) {
+    let n = q_target.len();
     let first = state.first;
     for j in 0..n {
         // (1) Measured velocity from position differences.
@@ -396,7 +419,6 @@ pub fn cascade_pid(
         state.velocity_command[j] = v_cmd;
     }
     state.first = false;
-    Ok(())
 }
 
 /// Equation 4: running sum `Σ e·dt`, clamped at `±limit` (anti-windup).

@@ -6,7 +6,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::collision::{min_distance, CollisionData, CollisionModel, PairFilter};
-use crate::control::{cascade_pid, CascadePidGains, CascadePidState};
+use crate::control::{cascade_pid_unchecked, CascadePidGains, CascadePidState};
 use crate::dynamics::{
     forward_kinematics, rnea, step_arm, ArmData, ArmState, BaseMotion, StepParams,
 };
@@ -406,7 +406,8 @@ pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig)
                         0.0
                     };
                 }
-                let _ = cascade_pid(
+                // The simulator's own fixed-size, finite buffers: no entry checks each physics step.
+                cascade_pid_unchecked(
                     &world.pid_gains,
                     &mut state.pid[arm],
                     &target,

@@ -6,5 +6,5 @@
 
 mod cascade_pid;
 
-pub use cascade_pid::{cascade_pid, CascadePidGains, CascadePidState, GEN3_JOINTS};
 pub(crate) use cascade_pid::cascade_pid_unchecked;
+pub use cascade_pid::{cascade_pid, CascadePidGains, CascadePidState, GEN3_JOINTS};

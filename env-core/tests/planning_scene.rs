@@ -136,7 +136,7 @@ fn fast_validity_check_with_one_arm_held_still() {
 }
 
 #[test]
-fn reach_culling_drops_pairs_but_never_a_reachable_one() {
+fn reach_culling_drops_some_pairs() {
     let (mut scene, _, _, _) = benchmark_query().unwrap();
     let kept = scene.reachable_pairs();
     let all = scene.collision_model().pairs().len();

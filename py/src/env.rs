@@ -13,7 +13,8 @@ use numpy::{
 };
 use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyString, PyTuple};
 
 use crate::errors;
 use crate::render::{CameraSpec, Frames};
@@ -77,24 +78,14 @@ pub fn info_dict<'py>(py: Python<'py>, info: &StepInfo) -> PyResult<Bound<'py, P
         numpy::ndarray::Array2::from_shape_fn((4, 3), |(h, k)| info.grasp_forces[h][k])
             .into_pyarray(py),
     )?;
-    // The term names as interned keys (built once per process), in `RewardTerms::NAMES` order.
-    let names = [
-        intern!(py, "progress"),
-        intern!(py, "tracking"),
-        intern!(py, "tilt"),
-        intern!(py, "effort"),
-        intern!(py, "contact"),
-        intern!(py, "stage"),
-        intern!(py, "success"),
-        intern!(py, "drop"),
-    ];
-    debug_assert!(names
-        .iter()
-        .zip(env_core::env::RewardTerms::NAMES)
-        .all(|(k, n)| k.to_str().is_ok_and(|k| k == n)));
+    // The term names as interned keys, built once per process from `RewardTerms::NAMES`.
+    static TERM_KEYS: PyOnceLock<[Py<PyString>; 8]> = PyOnceLock::new();
+    let keys = TERM_KEYS.get_or_init(py, || {
+        env_core::env::RewardTerms::NAMES.map(|n| PyString::intern(py, n).unbind())
+    });
     let terms = PyDict::new(py);
-    for (name, value) in names.iter().zip(info.reward_terms.values()) {
-        terms.set_item(name, value)?;
+    for (key, value) in keys.iter().zip(info.reward_terms.values()) {
+        terms.set_item(key.bind(py), value)?;
     }
     d.set_item(intern!(py, "reward_terms"), terms)?;
     if let Some(f) = &info.failure {

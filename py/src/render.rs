@@ -86,32 +86,19 @@ impl CameraSpec {
         };
         for (key, value) in camera.iter() {
             let key: String = key.extract().map_err(|_| bad("?", key.to_string()))?;
+            let scalar = |name: &str| -> PyResult<f64> {
+                value.extract().map_err(|_| bad(name, value.to_string()))
+            };
             match key.as_str() {
                 "target" => {
                     target = value
                         .extract()
                         .map_err(|_| bad("target", "(not 3 floats)".into()))?
                 }
-                "distance" => {
-                    distance = value
-                        .extract()
-                        .map_err(|_| bad("distance", value.to_string()))?
-                }
-                "azimuth" => {
-                    azimuth = value
-                        .extract()
-                        .map_err(|_| bad("azimuth", value.to_string()))?
-                }
-                "elevation" => {
-                    elevation = value
-                        .extract()
-                        .map_err(|_| bad("elevation", value.to_string()))?
-                }
-                "fovy" => {
-                    fovy = value
-                        .extract()
-                        .map_err(|_| bad("fovy", value.to_string()))?
-                }
+                "distance" => distance = scalar("distance")?,
+                "azimuth" => azimuth = scalar("azimuth")?,
+                "elevation" => elevation = scalar("elevation")?,
+                "fovy" => fovy = scalar("fovy")?,
                 other => return Err(bad(other, "(unknown key)".into())),
             }
         }

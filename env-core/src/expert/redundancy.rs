@@ -23,40 +23,34 @@ pub const SINGULAR_BAND: f64 = 0.35;
 /// Step per unit of projected gradient (rad per unit), before the `max_step` cap.
 pub const NULL_SPACE_GAIN: f64 = 0.05;
 
-/// The band objective `Σ max(0, |q_j − mid_j|/half_j − LIMIT_BAND)² + max(0, 1 − |q_j|/SINGULAR_BAND)²`
-/// over the limited joints: zero inside the comfortable band.
-pub fn band_cost(model: &ArmModel, q: &[f64; NQ]) -> f64 {
-    (0..NQ)
-        .filter(|&k| model.is_limited(k))
-        .map(|k| {
-            let mid = 0.5 * (model.lower[k] + model.upper[k]);
-            let half = 0.5 * (model.upper[k] - model.lower[k]);
-            let over = ((q[k] - mid).abs() / half - LIMIT_BAND).max(0.0);
-            let near_zero = (1.0 - q[k].abs() / SINGULAR_BAND).max(0.0);
-            over * over + near_zero * near_zero
-        })
-        .sum()
+/// Joint `k`'s term of the band objective `max(0, |q − mid|/half − LIMIT_BAND)²
+/// + max(0, 1 − |q|/SINGULAR_BAND)²` and its derivative (0 and 0 for a continuous joint).
+fn band_term(model: &ArmModel, k: usize, q: f64) -> (f64, f64) {
+    if !model.is_limited(k) {
+        return (0.0, 0.0);
+    }
+    let mid = 0.5 * (model.lower[k] + model.upper[k]);
+    let half = 0.5 * (model.upper[k] - model.lower[k]);
+    let d = q - mid;
+    let over = (d.abs() / half - LIMIT_BAND).max(0.0);
+    let near_zero = (1.0 - q.abs() / SINGULAR_BAND).max(0.0);
+    // At exactly zero no side is preferred (signum(0) is taken as 0).
+    let sign = if q == 0.0 { 0.0 } else { q.signum() };
+    (
+        over * over + near_zero * near_zero,
+        2.0 * over * d.signum() / half - 2.0 * near_zero * sign / SINGULAR_BAND,
+    )
 }
 
-/// Gradient of the band objective `Σ max(0, |q_j − mid_j|/half_j − LIMIT_BAND)²
-/// + max(0, 1 − |q_j|/SINGULAR_BAND)²` over the limited joints (zero inside the band).
+/// The band objective, summed over the limited joints (zero inside the comfortable band):
+/// `max(0, |q − mid|/half − LIMIT_BAND)² + max(0, 1 − |q|/SINGULAR_BAND)²`.
+pub fn band_cost(model: &ArmModel, q: &[f64; NQ]) -> f64 {
+    (0..NQ).map(|k| band_term(model, k, q[k]).0).sum()
+}
+
+/// Gradient of [`band_cost`].
 pub fn band_gradient(model: &ArmModel, q: &[f64; NQ]) -> SVector<f64, NQ> {
-    let mut grad = SVector::<f64, NQ>::zeros();
-    for k in 0..NQ {
-        if !model.is_limited(k) {
-            continue;
-        }
-        let mid = 0.5 * (model.lower[k] + model.upper[k]);
-        let half = 0.5 * (model.upper[k] - model.lower[k]);
-        let d = q[k] - mid;
-        let over = (d.abs() / half - LIMIT_BAND).max(0.0);
-        grad[k] += 2.0 * over * d.signum() / half;
-        let near_zero = (1.0 - q[k].abs() / SINGULAR_BAND).max(0.0);
-        if q[k] != 0.0 {
-            grad[k] -= 2.0 * near_zero * q[k].signum() / SINGULAR_BAND;
-        }
-    }
-    grad
+    SVector::<f64, NQ>::from_fn(|k, _| band_term(model, k, q[k]).1)
 }
 
 /// Moves `q` along the Jacobian's null space down [`band_gradient`], by at most `max_step` rad per

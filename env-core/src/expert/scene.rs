@@ -4,7 +4,7 @@
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 
 use crate::collision::{
-    any_within, CollisionData, CollisionModel, GeomDesc, GroupMask, MarginSweep, PairFilter,
+    any_within, CollisionData, CollisionModel, GeomDesc, MarginSweep, PairFilter,
 };
 use crate::dynamics::{forward_kinematics, ArmData};
 use crate::error::Result;
@@ -53,6 +53,9 @@ pub struct PlanningScene {
     pub checks: usize,
 }
 
+/// The pose-cache value of an arm whose geoms must be posed at the next check.
+const UNPOSED: ([f64; NQ], f64) = ([f64::NAN; NQ], f64::NAN);
+
 /// Per geom, the arm it belongs to and a radius about that arm's base within which the geom stays
 /// whatever the joint angles: the sum of the joint offsets up to its link (the triangle inequality on
 /// the kinematic chain), plus the geom's offset on the link and its bounding radius.
@@ -96,6 +99,7 @@ impl PlanningScene {
             let _ = data.set_world_from_geom(&collision, gi, &obstacles[k].frame_from_geom);
         }
         let avatar_data = AvatarData::new(&avatar);
+        let arm_reach = arm_reach(&arm, &collision, &geoms);
         let mut s = Self {
             arm_data: [ArmData::new(&arm), ArmData::new(&arm)],
             arm,
@@ -109,13 +113,12 @@ impl PlanningScene {
             tube: TubeState::at_rest(Point3::new(0.0, 0.0, -10.0)),
             gripper: [0.0; 2],
             holding: [false; 2],
-            arm_reach: Vec::new(),
+            arm_reach,
             sweep: None,
-            posed: [([f64::NAN; NQ], f64::NAN); 2],
+            posed: [UNPOSED; 2],
             margin: PLANNING_MARGIN,
             checks: 0,
         };
-        s.arm_reach = arm_reach(&s.arm, &s.collision, &s.geoms);
         s.set_avatar(&s.avatar_data.q.clone())?;
         Ok(s)
     }
@@ -135,7 +138,7 @@ impl PlanningScene {
         );
         self.sweep = None;
         // The arm bases ride on the worker: re-pose both arms at the next check.
-        self.posed = [([f64::NAN; NQ], f64::NAN); 2];
+        self.posed = [UNPOSED; 2];
         Ok(())
     }
 
@@ -222,10 +225,11 @@ impl PlanningScene {
     }
 
     /// [`PlanningScene::is_valid`] without the reach culling, the prepared sweep and the pose cache:
-    /// both arms posed afresh, every active arm pair scanned by [`any_within`]. The reference the fast check is tested against.
+    /// both arms posed afresh, every active arm pair scanned by [`any_within`]. The reference the
+    /// fast check is tested against.
     pub fn is_valid_exhaustive(&mut self, q: &[f64]) -> bool {
         // Pose both arms afresh, so that the reference does not share the fast check's pose cache.
-        self.posed = [([f64::NAN; NQ], f64::NAN); 2];
+        self.posed = [UNPOSED; 2];
         self.pose_arms(q);
         any_within(
             &self.collision,
@@ -285,10 +289,7 @@ impl PlanningScene {
     /// arm's reach) lies beyond the geom's reach about its arm's base. Exact: drops nothing that could
     /// collide.
     fn reachable_pairs_list(&self) -> Vec<u32> {
-        let filter = PairFilter {
-            a: GroupMask::ARMS,
-            b: GroupMask::ALL,
-        };
+        let filter = PairFilter::ROBOT_ALL;
         let base = |arm: usize| self.world_from_base[arm].translation.vector;
         let mut reachable = Vec::new();
         for (p, pair) in self.collision.pairs().iter().enumerate() {
@@ -320,11 +321,12 @@ impl PlanningScene {
         if self.is_valid(q) {
             return None;
         }
-        let filter = PairFilter {
-            a: GroupMask::ARMS,
-            b: GroupMask::ALL,
-        };
-        let (a, b) = any_within(&self.collision, &mut self.data, self.margin, &filter)?;
+        let (a, b) = any_within(
+            &self.collision,
+            &mut self.data,
+            self.margin,
+            &PairFilter::ROBOT_ALL,
+        )?;
         let g = self.collision.geoms();
         Some((g[a].name.clone(), g[b].name.clone()))
     }

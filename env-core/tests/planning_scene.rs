@@ -142,3 +142,41 @@ fn reach_culling_drops_some_pairs() {
     let all = scene.collision_model().pairs().len();
     assert!(kept < all, "{kept} of {all} pairs kept");
 }
+
+#[test]
+fn fast_validity_check_along_fine_edges() {
+    // The planner's pattern: many checks a small step apart, where the temporal-coherence bound
+    // (last exact distance less the capsules' motion since) settles most near pairs. Walk straight
+    // edges at the planner's resolution, with random jumps between them, and compare every point;
+    // the walks must pass both free and blocked points and come near contact.
+    let (mut scene, start, goal, _) = benchmark_query().unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(41);
+    let (mut free, mut blocked) = (0, 0);
+    for edge in 0..60 {
+        let (a, b) = (
+            sample(&scene, &start, &goal, &mut rng),
+            sample(&scene, &start, &goal, &mut rng),
+        );
+        let span = (0..14).fold(0.0f64, |m, k| m.max((b[k] - a[k]).abs()));
+        let n = (span / 0.01).ceil() as usize;
+        for i in 0..=n {
+            let t = i as f64 / n as f64;
+            let q: Vec<f64> = (0..14).map(|k| a[k] + t * (b[k] - a[k])).collect();
+            let fast = scene.is_valid(&q);
+            assert_eq!(
+                fast,
+                scene.is_valid_exhaustive(&q),
+                "edge {edge}, point {i}/{n}"
+            );
+            if fast {
+                free += 1;
+            } else {
+                blocked += 1;
+            }
+        }
+    }
+    assert!(
+        free > 500 && blocked > 500,
+        "{free} free, {blocked} blocked"
+    );
+}

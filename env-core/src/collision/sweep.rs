@@ -1,110 +1,352 @@
-//! A margin test specialised for many queries in which only some geoms move: the planner's validity
-//! check, where the arms move and the worker, backpack, tube, floor and obstacles stay put.
+//! A margin test specialised for many queries in which only some geoms move and those are capsules:
+//! the planner's validity check, where the arm links and fingers move and the worker, backpack, tube,
+//! floor and obstacles stay put.
 //!
-//! Built once for a set of pairs, a margin and the current poses of the fixed geoms, it stores, per
-//! moving geom, its fixed partners' bounding-sphere centres and squared reach thresholds in contiguous
-//! arrays (structure of arrays), so that the bounding-sphere stage of a query is a tight loop over
-//! plain `f64`s; the moving–moving pairs (arm vs arm) keep their own short list. Candidates then go
-//! through the temporal-coherence bound and the exact distance, as in [`any_within`].
+//! Built once for a set of pairs, a margin and the current poses of the fixed geoms, it owns the
+//! moving capsules: the caller sets each one's core segment straight from forward kinematics
+//! ([`MarginSweep::set_segment`], no pose, quaternion or [`CollisionData`] update), and a query only
+//! reads them. Per moving capsule, its fixed partners' bounding-sphere centres and squared reach
+//! thresholds lie in chunks of [`LANES`] (structure of arrays), so that the bounding-sphere stage is
+//! branch-free SIMD over plain `f64`s; likewise its moving partners, a run of consecutive slots whose
+//! centres the sweep keeps in arrays of its own. Half-space pairs (the floor) are exact at the price
+//! of a bound: two dot products. Candidates then meet the temporal-coherence bound (last exact
+//! distance less the motion since) and, failing that, the exact closed-form distance.
 //!
-//! [`any_within`]: super::any_within
+//! The motion of a capsule between two segments is bounded by the larger end-point displacement: every
+//! point of the core segment moves by at most that much (it is the same convex combination of the
+//! ends), so the capsule stays within that distance of where it was (Hausdorff), and a signed
+//! distance to any convex set drops by at most that much.
 
 use nalgebra::Vector3;
 
 use super::data::CollisionData;
 use super::model::{CollisionModel, PairKind};
-use super::query::{cache_may_be_below, exact_cached, PRUNE_SLACK};
+use super::narrow::{closed_form, WorldGeom};
+use super::query::PRUNE_SLACK;
+use super::shape::Shape;
+use crate::error::{Error, Result};
 
-/// Pairs between moving and fixed geoms (and among moving geoms), prepared for [`MarginSweep::any_within`].
+/// Width of the chunks of the bounding-sphere stage.
+const LANES: usize = 4;
+
+/// A sentinel partner that never passes the bounding-sphere stage (pads a slot's chunks).
+const PAD_THRESHOLD2: f64 = -1.0;
+
+/// One moving capsule: its core segment now, where its motion was last accumulated, and the motion.
+#[derive(Debug, Clone, Copy)]
+struct MovingCapsule {
+    radius: f64,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    /// End points at the last motion accumulation.
+    seen_a: Vector3<f64>,
+    seen_b: Vector3<f64>,
+    /// Whether `a`/`b` changed since the last accumulation.
+    moved: bool,
+    /// Accumulated motion bound (m), monotone.
+    motion: f64,
+}
+
+impl MovingCapsule {
+    /// Brings `motion` up to date with the segment's displacement since the last accumulation.
+    #[inline]
+    fn settle(&mut self) {
+        if self.moved {
+            let shift = (self.a - self.seen_a)
+                .norm_squared()
+                .max((self.b - self.seen_b).norm_squared())
+                .sqrt();
+            // Inflated against rounding (the same slack as the pose setters').
+            self.motion += shift * (1.0 + 1e-12) + 1e-15;
+            self.seen_a = self.a;
+            self.seen_b = self.b;
+            self.moved = false;
+        }
+    }
+
+    fn world(&self) -> WorldGeom {
+        WorldGeom::Capsule {
+            a: self.a,
+            b: self.b,
+            radius: self.radius,
+        }
+    }
+}
+
+/// A pair the sweep tests.
+#[derive(Debug, Clone, Copy)]
+struct Tested {
+    /// Slot of its (first) moving capsule.
+    slot: u32,
+    /// The other side: a slot when `mutual`, else a geom index.
+    other: u32,
+    /// Whether both sides move.
+    mutual: bool,
+    /// Index into [`CollisionModel::pairs`].
+    pair: u32,
+}
+
+impl Tested {
+    fn fixed(slot: u32, geom: usize, pair: u32) -> Self {
+        Self {
+            slot,
+            other: geom as u32,
+            mutual: false,
+            pair,
+        }
+    }
+}
+
+/// [`LANES`] partners of one moving capsule (structure of arrays): bounding-sphere centre (fixed
+/// partners only; a moving partner's is read from the sweep's centre arrays), squared threshold
+/// `(r_a + r_b + margin)²` on the centre distance (padding: [`PAD_THRESHOLD2`]), tested-pair index.
+#[derive(Debug, Clone, Copy)]
+struct Chunk {
+    x: [f64; LANES],
+    y: [f64; LANES],
+    z: [f64; LANES],
+    threshold2: [f64; LANES],
+    tested: [u32; LANES],
+}
+
+impl Chunk {
+    const PAD: Chunk = Chunk {
+        x: [0.0; LANES],
+        y: [0.0; LANES],
+        z: [0.0; LANES],
+        threshold2: [PAD_THRESHOLD2; LANES],
+        tested: [0; LANES],
+    };
+}
+
+/// Bit `k` set when lane `k`'s centre lies within its threshold of `c`. Written lane by lane, one
+/// coordinate at a time, so that it compiles to packed arithmetic.
+#[inline(always)]
+fn near_lanes(
+    x: &[f64; LANES],
+    y: &[f64; LANES],
+    z: &[f64; LANES],
+    threshold2: &[f64; LANES],
+    c: &[f64; 3],
+) -> u32 {
+    let mut d2 = [0.0; LANES];
+    for k in 0..LANES {
+        let d = x[k] - c[0];
+        d2[k] = d * d;
+    }
+    for k in 0..LANES {
+        let d = y[k] - c[1];
+        d2[k] += d * d;
+    }
+    for k in 0..LANES {
+        let d = z[k] - c[2];
+        d2[k] += d * d;
+    }
+    let mut mask = 0;
+    for k in 0..LANES {
+        mask |= u32::from(d2[k] < threshold2[k]) << k;
+    }
+    mask
+}
+
+/// A moving capsule's moving partners: the slots `first..first + LANES·(end − start)` against the
+/// chunks `start..end` of [`MarginSweep::mutual_chunks`].
+#[derive(Debug, Clone, Copy)]
+struct MutualRow {
+    slot: u32,
+    first: u32,
+    start: u32,
+    end: u32,
+}
+
+/// A half-space pair: the moving slot, the solid `{p : normal·p ≤ offset}`, the tested-pair index.
+#[derive(Debug, Clone, Copy)]
+struct HalfSpacePair {
+    slot: u32,
+    normal: Vector3<f64>,
+    offset: f64,
+    tested: u32,
+}
+
+/// Pairs between moving capsules and fixed geoms (and among moving capsules), prepared for
+/// [`MarginSweep::any_within`].
 #[derive(Debug, Clone, Default)]
 pub struct MarginSweep {
     margin: f64,
-    /// Geom index of each moving slot.
-    moving: Vec<usize>,
-    /// Per moving slot: its range in the fixed-partner arrays.
-    ranges: Vec<(u32, u32)>,
-    /// Fixed partners (structure of arrays): bounding-sphere centre, squared threshold
-    /// `(r_a + r_b + margin)²` on the centre distance, pair index.
-    fx: Vec<f64>,
-    fy: Vec<f64>,
-    fz: Vec<f64>,
-    threshold2: Vec<f64>,
-    fixed_pair: Vec<u32>,
-    /// Pairs with a half-space (no bounding sphere): tested by motion and exactly, every time.
-    half_space: Vec<u32>,
-    /// Moving–moving pairs: slot a, slot b, squared threshold, pair index.
-    mutual: Vec<(u32, u32, f64, u32)>,
-    /// Pair that ended the last query that found one (tried first).
+    /// Slot of each geom of the model (`u32::MAX`: not moving in this sweep).
+    slot_of: Vec<u32>,
+    /// Moving capsules, by slot.
+    moving: Vec<MovingCapsule>,
+    /// Bounding-sphere centres of the moving capsules by slot (structure of arrays, padded by
+    /// [`LANES`] so that a row's last chunk can be loaded whole).
+    cx: Vec<f64>,
+    cy: Vec<f64>,
+    cz: Vec<f64>,
+    /// Per moving slot: its range in `fixed_chunks`.
+    fixed_ranges: Vec<(u32, u32)>,
+    /// Fixed partners, [`LANES`] at a time.
+    fixed_chunks: Vec<Chunk>,
+    /// Moving partners, by row.
+    mutual_rows: Vec<MutualRow>,
+    mutual_chunks: Vec<Chunk>,
+    /// Pairs with a half-space (no bounding sphere): exact every time.
+    half_space: Vec<HalfSpacePair>,
+    /// The tested pairs.
+    tested: Vec<Tested>,
+    /// Per tested pair: last exact distance plus the motion of its moving capsules then (`−∞`: never
+    /// evaluated), so that the distance now is at least `key − motion now`.
+    key: Vec<f64>,
+    /// Tested pair that ended the last query that found one (tried first).
     hint: Option<u32>,
 }
 
 impl MarginSweep {
     /// Prepares `pairs` (indices into [`CollisionModel::pairs`], each active) for margin `margin`;
-    /// `is_moving(geom)` tells the moving geoms. Every pair must involve at least one moving geom.
-    /// The fixed geoms' current poses are captured: rebuild when one of them moves.
+    /// `is_moving(geom)` tells the moving geoms, which must be capsules or spheres (a sphere is a
+    /// capsule with a point segment). Every pair must involve at least one moving geom. The fixed
+    /// geoms' current poses are captured: rebuild when one of them moves. The moving capsules start
+    /// unset: give each its segment ([`MarginSweep::set_segment`]) before the first query.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] if a moving geom is neither a capsule nor a sphere.
     pub fn new(
         model: &CollisionModel,
         data: &CollisionData,
         pairs: &[u32],
         margin: f64,
         is_moving: impl Fn(usize) -> bool,
-    ) -> Self {
-        let mut slot_of = vec![u32::MAX; model.n_geoms()];
-        let mut moving = Vec::new();
-        let mut per_slot: Vec<Vec<(Vector3<f64>, f64, u32)>> = Vec::new();
-        let mut mutual = Vec::new();
-        let mut half_space = Vec::new();
-        let mut slot = |g: usize, moving: &mut Vec<usize>, per_slot: &mut Vec<Vec<_>>| {
-            if slot_of[g] == u32::MAX {
-                slot_of[g] = moving.len() as u32;
-                moving.push(g);
-                per_slot.push(Vec::new());
-            }
-            slot_of[g]
+    ) -> Result<Self> {
+        let mut out = Self {
+            margin,
+            slot_of: vec![u32::MAX; model.n_geoms()],
+            ..Self::default()
         };
+        // Slots in geom order, so that each arm's capsules are consecutive slots.
+        let mut moving_geoms: Vec<usize> = pairs
+            .iter()
+            .flat_map(|&p| {
+                let pair = &model.pairs()[p as usize];
+                [pair.geom_a, pair.geom_b]
+            })
+            .filter(|&g| is_moving(g))
+            .collect();
+        moving_geoms.sort_unstable();
+        moving_geoms.dedup();
+        for &g in &moving_geoms {
+            out.add_slot(model, g)?;
+        }
+        let n = out.moving.len();
+        let mut fixed: Vec<Vec<(Vector3<f64>, f64, u32)>> = vec![Vec::new(); n];
+        let mut mutual: Vec<Vec<(u32, f64, u32)>> = vec![Vec::new(); n];
         for &p in pairs {
             let pair = &model.pairs()[p as usize];
             let (a, b) = (pair.geom_a, pair.geom_b);
-            let threshold = pair.bound_sum + margin + PRUNE_SLACK;
+            let threshold2 = (pair.bound_sum + margin + PRUNE_SLACK).max(0.0).powi(2);
+            let (m, other) = match (is_moving(a), is_moving(b)) {
+                (true, _) => (a, b),
+                (false, true) => (b, a),
+                (false, false) => {
+                    debug_assert!(false, "pair {p} has no moving geom");
+                    continue;
+                }
+            };
+            let sm = out.slot_of[m];
+            let t = out.tested.len() as u32;
             if pair.kind == PairKind::HalfSpace {
-                half_space.push(p);
+                // The moving geom is a capsule, so the other is the half-space.
+                let WorldGeom::HalfSpace { normal, offset } = data.geom_world[other] else {
+                    unreachable!("a half-space pair with a capsule");
+                };
+                out.half_space.push(HalfSpacePair {
+                    slot: sm,
+                    normal,
+                    offset,
+                    tested: t,
+                });
+                out.tested.push(Tested::fixed(sm, other, p));
+            } else if is_moving(other) {
+                let so = out.slot_of[other];
+                // Each row belongs to the lower slot and looks at higher ones.
+                let (lo, hi) = (sm.min(so), sm.max(so));
+                mutual[lo as usize].push((hi, threshold2, t));
+                out.tested.push(Tested {
+                    slot: lo,
+                    other: hi,
+                    mutual: true,
+                    pair: p,
+                });
+            } else {
+                fixed[sm as usize].push((data.geom_bound_centre[other], threshold2, t));
+                out.tested.push(Tested::fixed(sm, other, p));
+            }
+        }
+        out.key = vec![f64::NEG_INFINITY; out.tested.len()];
+        for partners in fixed {
+            let start = out.fixed_chunks.len() as u32;
+            for lanes in partners.chunks(LANES) {
+                let mut chunk = Chunk::PAD;
+                for (k, &(c, t2, t)) in lanes.iter().enumerate() {
+                    (chunk.x[k], chunk.y[k], chunk.z[k]) = (c.x, c.y, c.z);
+                    (chunk.threshold2[k], chunk.tested[k]) = (t2, t);
+                }
+                out.fixed_chunks.push(chunk);
+            }
+            out.fixed_ranges
+                .push((start, out.fixed_chunks.len() as u32));
+        }
+        for (slot, partners) in mutual.into_iter().enumerate() {
+            let (Some(first), Some(last)) = (
+                partners.iter().map(|e| e.0).min(),
+                partners.iter().map(|e| e.0).max(),
+            ) else {
                 continue;
+            };
+            let start = out.mutual_chunks.len() as u32;
+            let n_chunks = (last - first) as usize / LANES + 1;
+            out.mutual_chunks
+                .extend(std::iter::repeat_n(Chunk::PAD, n_chunks));
+            for (other, t2, t) in partners {
+                let k = (other - first) as usize;
+                let chunk = &mut out.mutual_chunks[start as usize + k / LANES];
+                (chunk.threshold2[k % LANES], chunk.tested[k % LANES]) = (t2, t);
             }
-            match (is_moving(a), is_moving(b)) {
-                (true, true) => {
-                    let (sa, sb) = (
-                        slot(a, &mut moving, &mut per_slot),
-                        slot(b, &mut moving, &mut per_slot),
-                    );
-                    mutual.push((sa, sb, threshold.max(0.0).powi(2), p));
-                }
-                (true, false) | (false, true) => {
-                    let (m, f) = if is_moving(a) { (a, b) } else { (b, a) };
-                    let s = slot(m, &mut moving, &mut per_slot) as usize;
-                    per_slot[s].push((data.geom_bound_centre[f], threshold.max(0.0).powi(2), p));
-                }
-                (false, false) => debug_assert!(false, "pair {p} has no moving geom"),
-            }
+            out.mutual_rows.push(MutualRow {
+                slot: slot as u32,
+                first,
+                start,
+                end: out.mutual_chunks.len() as u32,
+            });
         }
-        let mut out = Self {
-            margin,
-            moving,
-            mutual,
-            half_space,
-            ..Self::default()
+        // Centre arrays padded so that any row's last chunk loads whole.
+        let len = n + LANES;
+        (out.cx, out.cy, out.cz) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
+        Ok(out)
+    }
+
+    /// Adds moving geom `g` as the next slot.
+    fn add_slot(&mut self, model: &CollisionModel, g: usize) -> Result<()> {
+        let radius = match model.geoms()[g].shape {
+            Shape::Capsule { radius, .. } | Shape::Sphere { radius } => radius,
+            _ => {
+                return Err(Error::InvalidOption {
+                    name: format!("moving geom {:?}", model.geoms()[g].name),
+                    value: format!("{:?}", model.geoms()[g].shape),
+                    allowed: "a capsule or a sphere".into(),
+                })
+            }
         };
-        for partners in per_slot {
-            let start = out.fx.len() as u32;
-            for (c, t, p) in partners {
-                out.fx.push(c.x);
-                out.fy.push(c.y);
-                out.fz.push(c.z);
-                out.threshold2.push(t);
-                out.fixed_pair.push(p);
-            }
-            out.ranges.push((start, out.fx.len() as u32));
-        }
-        out
+        self.slot_of[g] = self.moving.len() as u32;
+        let nan = Vector3::repeat(f64::NAN);
+        self.moving.push(MovingCapsule {
+            radius,
+            a: nan,
+            b: nan,
+            seen_a: nan,
+            seen_b: nan,
+            moved: false,
+            motion: 0.0,
+        });
+        Ok(())
     }
 
     /// The margin the sweep was built for.
@@ -114,69 +356,149 @@ impl MarginSweep {
 
     /// Number of pairs the sweep tests.
     pub fn len(&self) -> usize {
-        self.fixed_pair.len() + self.mutual.len() + self.half_space.len()
+        self.tested.len()
     }
 
     /// Whether the sweep tests no pair.
     pub fn is_empty(&self) -> bool {
-        self.len() == 0
+        self.tested.is_empty()
+    }
+
+    /// Whether geom `geom` is one of the sweep's moving capsules (its segment is needed).
+    pub fn is_moving(&self, geom: usize) -> bool {
+        self.slot_of.get(geom).is_some_and(|&s| s != u32::MAX)
+    }
+
+    /// Sets the core segment `a`–`b` (world frame) of moving geom `geom` (for a sphere `a = b` = its
+    /// centre). A geom the sweep does not move is ignored.
+    #[inline]
+    pub fn set_segment(&mut self, geom: usize, a: Vector3<f64>, b: Vector3<f64>) {
+        let Some(&slot) = self.slot_of.get(geom) else {
+            return;
+        };
+        if slot == u32::MAX {
+            return;
+        }
+        let s = slot as usize;
+        let m = &mut self.moving[s];
+        if m.seen_a.x.is_nan() {
+            // First placement: nothing has been evaluated, so no motion to account for.
+            (m.seen_a, m.seen_b) = (a, b);
+        } else if a != m.a || b != m.b {
+            m.moved = true;
+        }
+        (m.a, m.b) = (a, b);
+        let c = 0.5 * (a + b);
+        (self.cx[s], self.cy[s], self.cz[s]) = (c.x, c.y, c.z);
     }
 
     /// The first pair closer than the margin (strictly), as `(geom_a, geom_b)`; `None` if every pair
-    /// keeps the margin. Same answer as [`any_within`](super::any_within) over the same pairs, up to
-    /// which colliding pair is reported. Allocation-free.
+    /// keeps the margin. Same answer as [`any_within`](super::any_within) over the same pairs with the
+    /// moving geoms posed on their segments, up to which colliding pair is reported. Reads the fixed
+    /// geoms from `data`; allocation-free.
     pub fn any_within(
         &mut self,
         model: &CollisionModel,
-        data: &mut CollisionData,
+        data: &CollisionData,
     ) -> Option<(usize, usize)> {
-        let margin = self.margin;
-        let hit = |p: u32, data: &mut CollisionData| {
-            let p = p as usize;
-            cache_may_be_below(data, &model.pairs()[p], p, margin)
-                && exact_cached(model, data, p) < margin
-        };
-        let found = |p: u32| {
-            let pair = &model.pairs()[p as usize];
-            Some((pair.geom_a, pair.geom_b))
-        };
-        if let Some(p) = self.hint {
-            if hit(p, data) {
-                return found(p);
+        let t = self.first_within(data)?;
+        self.hint = Some(t);
+        let pair = &model.pairs()[self.tested[t as usize].pair as usize];
+        Some((pair.geom_a, pair.geom_b))
+    }
+
+    /// The tested pair [`MarginSweep::any_within`] reports, by index.
+    fn first_within(&mut self, data: &CollisionData) -> Option<u32> {
+        if let Some(t) = self.hint {
+            if self.hit(data, t) {
+                return Some(t);
             }
         }
-        for &p in &self.half_space {
-            if hit(p, data) {
-                self.hint = Some(p);
-                return found(p);
+        for h in &self.half_space {
+            let m = &self.moving[h.slot as usize];
+            // As `geom_halfspace`: the deeper end's height, less the radius.
+            let deepest = if h.normal.dot(&m.a) <= h.normal.dot(&m.b) {
+                m.a
+            } else {
+                m.b
+            };
+            if h.normal.dot(&deepest) - h.offset - m.radius < self.margin {
+                return Some(h.tested);
             }
         }
-        for (slot, &g) in self.moving.iter().enumerate() {
-            let c = data.geom_bound_centre[g];
-            let (start, end) = self.ranges[slot];
-            let range = start as usize..end as usize;
-            let (fx, fy, fz) = (
-                &self.fx[range.clone()],
-                &self.fy[range.clone()],
-                &self.fz[range.clone()],
-            );
-            let (t2, pairs) = (&self.threshold2[range.clone()], &self.fixed_pair[range]);
-            for k in 0..pairs.len() {
-                let (dx, dy, dz) = (fx[k] - c.x, fy[k] - c.y, fz[k] - c.z);
-                if dx * dx + dy * dy + dz * dz < t2[k] && hit(pairs[k], data) {
-                    self.hint = Some(pairs[k]);
-                    return found(pairs[k]);
+        for slot in 0..self.moving.len() {
+            let c = [self.cx[slot], self.cy[slot], self.cz[slot]];
+            let (start, end) = self.fixed_ranges[slot];
+            for i in start as usize..end as usize {
+                let chunk = &self.fixed_chunks[i];
+                let mut near = near_lanes(&chunk.x, &chunk.y, &chunk.z, &chunk.threshold2, &c);
+                let tested = chunk.tested;
+                while near != 0 {
+                    let t = tested[near.trailing_zeros() as usize];
+                    near &= near - 1;
+                    if self.hit(data, t) {
+                        return Some(t);
+                    }
                 }
             }
         }
-        for &(sa, sb, t2, p) in &self.mutual {
-            let d = data.geom_bound_centre[self.moving[sa as usize]]
-                - data.geom_bound_centre[self.moving[sb as usize]];
-            if d.norm_squared() < t2 && hit(p, data) {
-                self.hint = Some(p);
-                return found(p);
+        for r in 0..self.mutual_rows.len() {
+            let row = self.mutual_rows[r];
+            let s = row.slot as usize;
+            let c = [self.cx[s], self.cy[s], self.cz[s]];
+            for i in row.start..row.end {
+                let j = (row.first + (i - row.start) * LANES as u32) as usize;
+                let lanes = j..j + LANES;
+                let (x, y, z) = (
+                    self.cx[lanes.clone()].try_into().expect("LANES"),
+                    self.cy[lanes.clone()].try_into().expect("LANES"),
+                    self.cz[lanes].try_into().expect("LANES"),
+                );
+                let chunk = &self.mutual_chunks[i as usize];
+                let mut near = near_lanes(x, y, z, &chunk.threshold2, &c);
+                let tested = chunk.tested;
+                while near != 0 {
+                    let t = tested[near.trailing_zeros() as usize];
+                    near &= near - 1;
+                    if self.hit(data, t) {
+                        return Some(t);
+                    }
+                }
             }
         }
         None
+    }
+
+    /// Whether tested pair `t` is closer than the margin: its temporal-coherence bound first, then its
+    /// exact distance (remembered).
+    #[inline]
+    fn hit(&mut self, data: &CollisionData, t: u32) -> bool {
+        let t = t as usize;
+        let Tested {
+            slot,
+            other,
+            mutual,
+            ..
+        } = self.tested[t];
+        let slot = slot as usize;
+        self.moving[slot].settle();
+        let mut motion = self.moving[slot].motion;
+        if mutual {
+            self.moving[other as usize].settle();
+            motion += self.moving[other as usize].motion;
+        }
+        if self.key[t] - motion - PRUNE_SLACK >= self.margin {
+            return false;
+        }
+        let ga = self.moving[slot].world();
+        let distance = if mutual {
+            closed_form(&ga, &self.moving[other as usize].world())
+        } else {
+            closed_form(&ga, &data.geom_world[other as usize])
+        }
+        // No closed form (never for a capsule): counted as within the margin, the safe answer.
+        .map_or(f64::NEG_INFINITY, |s| s.distance);
+        self.key[t] = distance + motion;
+        distance < self.margin
     }
 }

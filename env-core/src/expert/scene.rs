@@ -1,7 +1,7 @@
 //! The expert's planning scene: its own copy of the collision world, posed from the observation
 //! (worker's channels, tube pose, grasp flags), and the 14-D validity check the planners call.
 
-use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, UnitQuaternion, Vector3};
 
 use crate::collision::{
     any_within, CollisionData, CollisionModel, GeomDesc, MarginSweep, PairFilter,
@@ -44,8 +44,9 @@ pub struct PlanningScene {
     /// The pairs [`PlanningScene::is_valid`] tests (the active arm pairs that some configuration can
     /// bring within the margin), prepared for the margin; `None`: to be rebuilt (the scene changed).
     sweep: Option<MarginSweep>,
-    /// Per arm: the joint angles and finger width its geoms are posed at (NaN: not posed). An arm
-    /// that does not move between checks (the expert plans one arm at a time) is not re-posed.
+    /// Per arm: the joint angles and finger width its capsules are placed in the sweep at (NaN: not
+    /// placed). An arm that does not move between checks (the expert plans one arm at a time) is not
+    /// placed again.
     posed: [([f64; NQ], f64); 2],
     /// Margin used by [`PlanningScene::is_valid`] (m).
     pub margin: f64,
@@ -218,18 +219,17 @@ impl PlanningScene {
     /// Whether the dual-arm configuration `q` (14: main then secondary) keeps `margin` from everything.
     pub fn is_valid(&mut self, q: &[f64]) -> bool {
         self.checks += 1;
-        self.pose_arms(q);
         self.prepare_sweep();
+        self.place_capsules(q);
         let sweep = self.sweep.as_mut().expect("prepared");
-        sweep.any_within(&self.collision, &mut self.data).is_none()
+        sweep.any_within(&self.collision, &self.data).is_none()
     }
 
-    /// [`PlanningScene::is_valid`] without the reach culling, the prepared sweep and the pose cache:
-    /// both arms posed afresh, every active arm pair scanned by [`any_within`]. The reference the
-    /// fast check is tested against.
+    /// [`PlanningScene::is_valid`] without the reach culling, the prepared sweep, its capsule
+    /// placement and its pose cache: both arms posed afresh in the collision data by the general
+    /// pose setters, every active arm pair scanned by [`any_within`]. The reference the fast check
+    /// is tested against.
     pub fn is_valid_exhaustive(&mut self, q: &[f64]) -> bool {
-        // Pose both arms afresh, so that the reference does not share the fast check's pose cache.
-        self.posed = [UNPOSED; 2];
         self.pose_arms(q);
         any_within(
             &self.collision,
@@ -240,17 +240,14 @@ impl PlanningScene {
         .is_none()
     }
 
-    /// Places both arms' geoms at the dual-arm configuration `q` (14).
+    /// Places both arms' geoms in the collision data at the dual-arm configuration `q` (14): the
+    /// general path (isometries, every geom), for the reference scan and the collision report.
     fn pose_arms(&mut self, q: &[f64]) {
         for arm in 0..2 {
             let qa: &[f64; NQ] = q[arm * NQ..(arm + 1) * NQ]
                 .try_into()
                 .expect("14-D configuration");
             let w = finger_width(self.gripper[arm], self.holding[arm], self.tube_model.radius);
-            if self.posed[arm] == (*qa, w) {
-                continue;
-            }
-            self.posed[arm] = (*qa, w);
             forward_kinematics(&self.arm, &mut self.arm_data[arm], qa);
             update_arm_geoms(
                 &self.collision,
@@ -264,6 +261,47 @@ impl PlanningScene {
         }
     }
 
+    /// Gives the sweep every moving capsule's world segment at `q` (14), straight from the link
+    /// frames of forward kinematics. An arm whose joints and finger width are those it was placed at
+    /// last is left as it is.
+    fn place_capsules(&mut self, q: &[f64]) {
+        let sweep = self.sweep.as_mut().expect("prepared");
+        for arm in 0..2 {
+            let qa: &[f64; NQ] = q[arm * NQ..(arm + 1) * NQ]
+                .try_into()
+                .expect("14-D configuration");
+            let w = finger_width(self.gripper[arm], self.holding[arm], self.tube_model.radius);
+            if self.posed[arm] == (*qa, w) {
+                continue;
+            }
+            self.posed[arm] = (*qa, w);
+            let data = &mut self.arm_data[arm];
+            forward_kinematics(&self.arm, data, qa);
+            let base = &self.world_from_base[arm];
+            let base_r = base.rotation.to_rotation_matrix().into_inner();
+            let base_p = base.translation.vector;
+            // World frame of link `frame`: rotation and origin.
+            let link = |r: &Matrix3<f64>, p: &Vector3<f64>| (base_r * r, base_r * p + base_p);
+            for (&(g, frame), c) in self.geoms.arm_links[arm].iter().zip(&self.arm.capsules) {
+                let (r, p) = link(&data.base_r_link[frame], &data.base_p_link[frame]);
+                sweep.set_segment(g, r * c.a + p, r * c.b + p);
+            }
+            let tool = &data.base_from_tool;
+            let (r, p) = link(
+                &tool.rotation.to_rotation_matrix().into_inner(),
+                &tool.translation.vector,
+            );
+            for (f, sign) in [(0usize, 1.0), (1, -1.0)] {
+                let y = sign * 0.5 * w;
+                let (a, b) = (
+                    Vector3::new(0.0, y, FINGER_Z[0]),
+                    Vector3::new(0.0, y, FINGER_Z[1]),
+                );
+                sweep.set_segment(self.geoms.fingers[arm][f], r * a + p, r * b + p);
+            }
+        }
+    }
+
     /// Rebuilds the prepared pair sweep when the scene or the margin changed.
     fn prepare_sweep(&mut self) {
         if self
@@ -273,13 +311,13 @@ impl PlanningScene {
         {
             let pairs = self.reachable_pairs_list();
             let reach = &self.arm_reach;
-            self.sweep = Some(MarginSweep::new(
-                &self.collision,
-                &self.data,
-                &pairs,
-                self.margin,
-                |g| reach[g].is_some(),
-            ));
+            let sweep = MarginSweep::new(&self.collision, &self.data, &pairs, self.margin, |g| {
+                reach[g].is_some()
+            })
+            .expect("the arms' geoms are capsules");
+            self.sweep = Some(sweep);
+            // A new sweep holds no segments yet: place both arms at the next check.
+            self.posed = [UNPOSED; 2];
         }
     }
 
@@ -321,6 +359,7 @@ impl PlanningScene {
         if self.is_valid(q) {
             return None;
         }
+        self.pose_arms(q);
         let (a, b) = any_within(
             &self.collision,
             &mut self.data,

@@ -1,6 +1,6 @@
 //! Forward kinematics: every link frame and the tool centre point in the base frame.
 
-use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::math::Transform;
 use crate::model::{ArmModel, NQ};
@@ -39,14 +39,15 @@ pub fn joint_transforms(model: &ArmModel, data: &mut ArmData, q: &[f64; NQ]) {
 /// Computes `data.x_parent`, `data.base_r_link`, `data.base_p_link` and `data.base_from_tool` for `q`.
 pub fn forward_kinematics(model: &ArmModel, data: &mut ArmData, q: &[f64; NQ]) {
     joint_transforms(model, data, q);
-    for i in 0..NQ {
-        let (s, c) = data.joint_sin_cos[i];
-        let rz = Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0);
-        let placement = &model.joint_placement[i];
-        let parent_r = data.base_r_link[i];
-        data.base_p_link[i + 1] = data.base_p_link[i] + parent_r * placement.r;
-        data.base_r_link[i + 1] = parent_r * model.joint_placement_rotation[i] * rz;
-    }
+    let sin_cos = data.joint_sin_cos;
+    link_chain(
+        model,
+        &sin_cos,
+        &Matrix3::identity(),
+        &Vector3::zeros(),
+        &mut data.base_r_link,
+        &mut data.base_p_link,
+    );
     let last = Isometry3::from_parts(
         Translation3::from(data.base_p_link[NQ]),
         UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
@@ -54,4 +55,50 @@ pub fn forward_kinematics(model: &ArmModel, data: &mut ArmData, q: &[f64; NQ]) {
         )),
     );
     data.base_from_tool = last * model.bracelet_from_tool;
+}
+
+/// Every link frame at `q` in a frame of the caller's choice: `out_r[i]`, `out_p[i]` (`i = 0..=NQ`,
+/// 0 the base link) are the rotation and origin of link `i` in the frame in which the base link has
+/// rotation `r0` and origin `p0` (identity and zero: the base frame, as [`forward_kinematics`];
+/// the base's world pose: the world frame). Reads the sines and cosines [`joint_transforms`] left in
+/// `data` for `q`, which it computes if needed. No quaternions: for callers that need many link
+/// frames fast (the planner's collision check).
+pub fn link_frames_in(
+    model: &ArmModel,
+    data: &mut ArmData,
+    q: &[f64; NQ],
+    r0: &Matrix3<f64>,
+    p0: &Vector3<f64>,
+    out_r: &mut [Matrix3<f64>; NQ + 1],
+    out_p: &mut [Vector3<f64>; NQ + 1],
+) {
+    joint_transforms(model, data, q);
+    link_chain(model, &data.joint_sin_cos, r0, p0, out_r, out_p);
+}
+
+/// The chain of link frames from the base frame `(r0, p0)`: each joint's child frame is the
+/// placement then `Rz(qᵢ)`. `R·Rz` only mixes the first two columns, so each link costs one 3 × 3
+/// product.
+#[inline]
+fn link_chain(
+    model: &ArmModel,
+    sin_cos: &[(f64, f64); NQ],
+    r0: &Matrix3<f64>,
+    p0: &Vector3<f64>,
+    out_r: &mut [Matrix3<f64>; NQ + 1],
+    out_p: &mut [Vector3<f64>; NQ + 1],
+) {
+    out_r[0] = *r0;
+    out_p[0] = *p0;
+    for i in 0..NQ {
+        let (s, c) = sin_cos[i];
+        let parent_r = out_r[i];
+        out_p[i + 1] = out_p[i] + parent_r * model.joint_placement[i].r;
+        let m = parent_r * model.joint_placement_rotation[i];
+        let (x, y) = (m.column(0), m.column(1));
+        let mut r = m;
+        r.set_column(0, &(x * c + y * s));
+        r.set_column(1, &(y * c - x * s));
+        out_r[i + 1] = r;
+    }
 }

@@ -20,6 +20,6 @@ pub use base::BaseMotion;
 pub use crba::crba;
 pub use data::ArmData;
 pub use jacobian::tool_jacobian;
-pub use kinematics::forward_kinematics;
+pub use kinematics::{forward_kinematics, link_frames_in};
 pub use rnea::{bias_forces, rnea};
 pub use step::{step_arm, ArmState, StepParams};

@@ -6,7 +6,7 @@ use nalgebra::{Isometry3, Matrix3, Point3, UnitQuaternion, Vector3};
 use crate::collision::{
     any_within, CollisionData, CollisionModel, GeomDesc, MarginSweep, PairFilter,
 };
-use crate::dynamics::{forward_kinematics, ArmData};
+use crate::dynamics::{forward_kinematics, link_frames_in, ArmData};
 use crate::error::Result;
 use crate::model::{ArmModel, NQ};
 use crate::scene::avatar::{AvatarData, AvatarModel, Channels, Side};
@@ -48,6 +48,10 @@ pub struct PlanningScene {
     /// placed). An arm that does not move between checks (the expert plans one arm at a time) is not
     /// placed again.
     posed: [([f64; NQ], f64); 2],
+    /// Scratch: one arm's link frames in the world, `(rotations, origins)`.
+    link_frames: ([Matrix3<f64>; NQ + 1], [Vector3<f64>; NQ + 1]),
+    /// Rotation of the tool frame in the bracelet frame.
+    tool_rotation: Matrix3<f64>,
     /// Margin used by [`PlanningScene::is_valid`] (m).
     pub margin: f64,
     /// Number of validity checks made.
@@ -101,6 +105,7 @@ impl PlanningScene {
         }
         let avatar_data = AvatarData::new(&avatar);
         let arm_reach = arm_reach(&arm, &collision, &geoms);
+        let tool_rotation = arm.bracelet_from_tool.rotation.to_rotation_matrix().into_inner();
         let mut s = Self {
             arm_data: [ArmData::new(&arm), ArmData::new(&arm)],
             arm,
@@ -117,6 +122,8 @@ impl PlanningScene {
             arm_reach,
             sweep: None,
             posed: [UNPOSED; 2],
+            link_frames: ([Matrix3::identity(); NQ + 1], [Vector3::zeros(); NQ + 1]),
+            tool_rotation,
             margin: PLANNING_MARGIN,
             checks: 0,
         };
@@ -275,29 +282,35 @@ impl PlanningScene {
                 continue;
             }
             self.posed[arm] = (*qa, w);
-            let data = &mut self.arm_data[arm];
-            forward_kinematics(&self.arm, data, qa);
             let base = &self.world_from_base[arm];
-            let base_r = base.rotation.to_rotation_matrix().into_inner();
-            let base_p = base.translation.vector;
-            // World frame of link `frame`: rotation and origin.
-            let link = |r: &Matrix3<f64>, p: &Vector3<f64>| (base_r * r, base_r * p + base_p);
+            let (r, p) = &mut self.link_frames;
+            link_frames_in(
+                &self.arm,
+                &mut self.arm_data[arm],
+                qa,
+                &base.rotation.to_rotation_matrix().into_inner(),
+                &base.translation.vector,
+                r,
+                p,
+            );
             for (&(g, frame), c) in self.geoms.arm_links[arm].iter().zip(&self.arm.capsules) {
-                let (r, p) = link(&data.base_r_link[frame], &data.base_p_link[frame]);
+                let (r, p) = (&r[frame], &p[frame]);
                 sweep.set_segment(g, r * c.a + p, r * c.b + p);
             }
-            let tool = &data.base_from_tool;
-            let (r, p) = link(
-                &tool.rotation.to_rotation_matrix().into_inner(),
-                &tool.translation.vector,
-            );
+            let tool = &self.arm.bracelet_from_tool;
+            let tool_p = r[NQ] * tool.translation.vector + p[NQ];
+            let tool_r = r[NQ] * self.tool_rotation;
             for (f, sign) in [(0usize, 1.0), (1, -1.0)] {
                 let y = sign * 0.5 * w;
                 let (a, b) = (
                     Vector3::new(0.0, y, FINGER_Z[0]),
                     Vector3::new(0.0, y, FINGER_Z[1]),
                 );
-                sweep.set_segment(self.geoms.fingers[arm][f], r * a + p, r * b + p);
+                sweep.set_segment(
+                    self.geoms.fingers[arm][f],
+                    tool_r * a + tool_p,
+                    tool_r * b + tool_p,
+                );
             }
         }
     }

@@ -26,8 +26,13 @@ use super::query::PRUNE_SLACK;
 use super::shape::Shape;
 use crate::error::{Error, Result};
 
-/// Width of the chunks of the bounding-sphere stage.
+/// Width of the chunks of the neighbour-list scans.
 const LANES: usize = 4;
+
+/// Skin of the neighbour lists (m): a pair is listed while its bounding spheres are within this of
+/// the threshold. A capsule's fixed-partner list stays exact while its centre moves less than the
+/// skin; the arm–arm list while every centre moves less than half of it.
+const SKIN: f64 = 0.08;
 
 /// A sentinel partner that never passes the bounding-sphere stage (pads a slot's chunks).
 const PAD_THRESHOLD2: f64 = -1.0;
@@ -97,15 +102,16 @@ impl Tested {
     }
 }
 
-/// [`LANES`] partners of one moving capsule (structure of arrays): bounding-sphere centre (fixed
-/// partners only; a moving partner's is read from the sweep's centre arrays), squared threshold
-/// `(r_a + r_b + margin)²` on the centre distance (padding: [`PAD_THRESHOLD2`]), tested-pair index.
+/// [`LANES`] partners of one moving capsule (structure of arrays), scanned when its neighbour list is
+/// rebuilt: bounding-sphere centre (fixed partners only; a moving partner's is read from the sweep's
+/// centre arrays), squared neighbour radius (padding: [`PAD_THRESHOLD2`]), tested-pair index.
 #[derive(Debug, Clone, Copy)]
 struct Chunk {
     x: [f64; LANES],
     y: [f64; LANES],
     z: [f64; LANES],
-    threshold2: [f64; LANES],
+    /// `(√threshold2 + SKIN)²`: the neighbour-list radius.
+    skin2: [f64; LANES],
     tested: [u32; LANES],
 }
 
@@ -114,9 +120,16 @@ impl Chunk {
         x: [0.0; LANES],
         y: [0.0; LANES],
         z: [0.0; LANES],
-        threshold2: [PAD_THRESHOLD2; LANES],
+        skin2: [PAD_THRESHOLD2; LANES],
         tested: [0; LANES],
     };
+}
+
+/// Squared distance between two points.
+#[inline(always)]
+fn distance2(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    let (x, y, z) = (a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+    x * x + y * y + z * z
 }
 
 /// Bit `k` set when lane `k`'s centre lies within its threshold of `c`. Written lane by lane, one
@@ -189,6 +202,20 @@ pub struct MarginSweep {
     /// Moving partners, by row.
     mutual_rows: Vec<MutualRow>,
     mutual_chunks: Vec<Chunk>,
+    /// Per tested pair: the fixed partner's bounding-sphere centre and the squared threshold
+    /// `(r_a + r_b + margin)²` on the centre distance (for a mutual pair only the threshold).
+    sphere: Vec<[f64; 4]>,
+    /// Per moving slot: the centre its fixed-partner neighbour list was built at (∞: none yet),
+    /// and the list's start and length in `neighbours`.
+    fixed_built: Vec<[f64; 3]>,
+    fixed_lists: Vec<(u32, u32)>,
+    /// Neighbour lists of tested-pair indices: each slot's fixed-partner list (room for all its
+    /// partners), then the arm–arm list.
+    neighbours: Vec<u32>,
+    /// Every slot's centre when the arm–arm list was built (∞: none yet), and the list's start
+    /// and length in `neighbours`.
+    mutual_built: Vec<[f64; 3]>,
+    mutual_list: (u32, u32),
     /// Pairs with a half-space (no bounding sphere): exact every time.
     half_space: Vec<HalfSpacePair>,
     /// The tested pairs.
@@ -281,13 +308,19 @@ impl MarginSweep {
             }
         }
         out.key = vec![f64::NEG_INFINITY; out.tested.len()];
+        out.sphere = vec![[0.0; 4]; out.tested.len()];
+        let skin2 = |t2: f64| (t2.sqrt() + SKIN).powi(2);
         for partners in fixed {
             let start = out.fixed_chunks.len() as u32;
+            out.fixed_lists.push((out.neighbours.len() as u32, 0));
+            out.neighbours
+                .extend(std::iter::repeat_n(0, partners.len()));
             for lanes in partners.chunks(LANES) {
                 let mut chunk = Chunk::PAD;
                 for (k, &(c, t2, t)) in lanes.iter().enumerate() {
                     (chunk.x[k], chunk.y[k], chunk.z[k]) = (c.x, c.y, c.z);
-                    (chunk.threshold2[k], chunk.tested[k]) = (t2, t);
+                    (chunk.skin2[k], chunk.tested[k]) = (skin2(t2), t);
+                    out.sphere[t as usize] = [c.x, c.y, c.z, t2];
                 }
                 out.fixed_chunks.push(chunk);
             }
@@ -308,7 +341,8 @@ impl MarginSweep {
             for (other, t2, t) in partners {
                 let k = (other - first) as usize;
                 let chunk = &mut out.mutual_chunks[start as usize + k / LANES];
-                (chunk.threshold2[k % LANES], chunk.tested[k % LANES]) = (t2, t);
+                (chunk.skin2[k % LANES], chunk.tested[k % LANES]) = (skin2(t2), t);
+                out.sphere[t as usize][3] = t2;
             }
             out.mutual_rows.push(MutualRow {
                 slot: slot as u32,
@@ -317,9 +351,15 @@ impl MarginSweep {
                 end: out.mutual_chunks.len() as u32,
             });
         }
+        let n_mutual = out.tested.iter().filter(|t| t.mutual).count();
+        out.mutual_list = (out.neighbours.len() as u32, 0);
+        out.neighbours.extend(std::iter::repeat_n(0, n_mutual));
         // Centre arrays padded so that any row's last chunk loads whole.
         let len = n + LANES;
         (out.cx, out.cy, out.cz) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
+        // Infinitely far: built at the first query.
+        out.fixed_built = vec![[f64::INFINITY; 3]; n];
+        out.mutual_built = vec![[f64::INFINITY; 3]; n];
         Ok(out)
     }
 
@@ -428,22 +468,69 @@ impl MarginSweep {
         }
         for slot in 0..self.moving.len() {
             let c = [self.cx[slot], self.cy[slot], self.cz[slot]];
-            let (start, end) = self.fixed_ranges[slot];
-            for i in start as usize..end as usize {
-                let chunk = &self.fixed_chunks[i];
-                let mut near = near_lanes(&chunk.x, &chunk.y, &chunk.z, &chunk.threshold2, &c);
-                let tested = chunk.tested;
-                while near != 0 {
-                    let t = tested[near.trailing_zeros() as usize];
-                    near &= near - 1;
-                    if self.hit(data, t) {
-                        return Some(t);
-                    }
+            if distance2(&c, &self.fixed_built[slot]) >= SKIN * SKIN {
+                self.rebuild_fixed_list(slot, c);
+            }
+            let (start, len) = self.fixed_lists[slot];
+            for i in start..start + len {
+                let t = self.neighbours[i as usize];
+                let [x, y, z, t2] = self.sphere[t as usize];
+                if distance2(&c, &[x, y, z]) < t2 && self.hit(data, t) {
+                    return Some(t);
                 }
             }
         }
-        for r in 0..self.mutual_rows.len() {
-            let row = self.mutual_rows[r];
+        if self.mutual_rows.is_empty() {
+            return None;
+        }
+        let half_skin2 = 0.25 * SKIN * SKIN;
+        if (0..self.moving.len()).any(|s| {
+            distance2(&[self.cx[s], self.cy[s], self.cz[s]], &self.mutual_built[s]) >= half_skin2
+        }) {
+            self.rebuild_mutual_list();
+        }
+        let (start, len) = self.mutual_list;
+        for i in start..start + len {
+            let t = self.neighbours[i as usize];
+            let Tested { slot, other, .. } = self.tested[t as usize];
+            let (a, b) = (slot as usize, other as usize);
+            let d2 = distance2(
+                &[self.cx[a], self.cy[a], self.cz[a]],
+                &[self.cx[b], self.cy[b], self.cz[b]],
+            );
+            if d2 < self.sphere[t as usize][3] && self.hit(data, t) {
+                return Some(t);
+            }
+        }
+        None
+    }
+
+    /// Lists slot `slot`'s fixed partners within their threshold plus the skin of centre `c`.
+    fn rebuild_fixed_list(&mut self, slot: usize, c: [f64; 3]) {
+        self.fixed_built[slot] = c;
+        let (start, end) = self.fixed_ranges[slot];
+        let first = self.fixed_lists[slot].0;
+        let mut len = 0;
+        for chunk in &self.fixed_chunks[start as usize..end as usize] {
+            let mut near = near_lanes(&chunk.x, &chunk.y, &chunk.z, &chunk.skin2, &c);
+            while near != 0 {
+                self.neighbours[(first + len) as usize] =
+                    chunk.tested[near.trailing_zeros() as usize];
+                len += 1;
+                near &= near - 1;
+            }
+        }
+        self.fixed_lists[slot].1 = len;
+    }
+
+    /// Lists the arm–arm pairs within their threshold plus the skin, at the current centres.
+    fn rebuild_mutual_list(&mut self) {
+        for s in 0..self.moving.len() {
+            self.mutual_built[s] = [self.cx[s], self.cy[s], self.cz[s]];
+        }
+        let first = self.mutual_list.0;
+        let mut len = 0;
+        for row in &self.mutual_rows {
             let s = row.slot as usize;
             let c = [self.cx[s], self.cy[s], self.cz[s]];
             for i in row.start..row.end {
@@ -455,18 +542,16 @@ impl MarginSweep {
                     self.cz[lanes].try_into().expect("LANES"),
                 );
                 let chunk = &self.mutual_chunks[i as usize];
-                let mut near = near_lanes(x, y, z, &chunk.threshold2, &c);
-                let tested = chunk.tested;
+                let mut near = near_lanes(x, y, z, &chunk.skin2, &c);
                 while near != 0 {
-                    let t = tested[near.trailing_zeros() as usize];
+                    self.neighbours[(first + len) as usize] =
+                        chunk.tested[near.trailing_zeros() as usize];
+                    len += 1;
                     near &= near - 1;
-                    if self.hit(data, t) {
-                        return Some(t);
-                    }
                 }
             }
         }
-        None
+        self.mutual_list.1 = len;
     }
 
     /// Whether tested pair `t` is closer than the margin: its temporal-coherence bound first, then its

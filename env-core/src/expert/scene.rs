@@ -105,7 +105,11 @@ impl PlanningScene {
         }
         let avatar_data = AvatarData::new(&avatar);
         let arm_reach = arm_reach(&arm, &collision, &geoms);
-        let tool_rotation = arm.bracelet_from_tool.rotation.to_rotation_matrix().into_inner();
+        let tool_rotation = arm
+            .bracelet_from_tool
+            .rotation
+            .to_rotation_matrix()
+            .into_inner();
         let mut s = Self {
             arm_data: [ArmData::new(&arm), ArmData::new(&arm)],
             arm,

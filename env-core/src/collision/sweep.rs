@@ -449,8 +449,15 @@ impl MarginSweep {
 
     /// The tested pair [`MarginSweep::any_within`] reports, by index.
     fn first_within(&mut self, data: &CollisionData) -> Option<u32> {
+        // Every capsule's motion up to date, so that a pair's temporal-coherence bound is a subtraction.
+        for m in &mut self.moving {
+            m.settle();
+        }
+        // A pair cannot be within the margin while its last exact distance, less the motion since,
+        // stays at or above this.
+        let keep = self.margin + PRUNE_SLACK;
         if let Some(t) = self.hint {
-            if self.hit(data, t) {
+            if self.key[t as usize] - self.pair_motion(t) < keep && self.exact_within(data, t) {
                 return Some(t);
             }
         }
@@ -471,11 +478,15 @@ impl MarginSweep {
             if distance2(&c, &self.fixed_built[slot]) >= SKIN * SKIN {
                 self.rebuild_fixed_list(slot, c);
             }
+            let motion = self.moving[slot].motion;
             let (start, len) = self.fixed_lists[slot];
             for i in start..start + len {
                 let t = self.neighbours[i as usize];
+                if self.key[t as usize] - motion >= keep {
+                    continue;
+                }
                 let [x, y, z, t2] = self.sphere[t as usize];
-                if distance2(&c, &[x, y, z]) < t2 && self.hit(data, t) {
+                if distance2(&c, &[x, y, z]) < t2 && self.exact_within(data, t) {
                     return Some(t);
                 }
             }
@@ -492,13 +503,16 @@ impl MarginSweep {
         let (start, len) = self.mutual_list;
         for i in start..start + len {
             let t = self.neighbours[i as usize];
+            if self.key[t as usize] - self.pair_motion(t) >= keep {
+                continue;
+            }
             let Tested { slot, other, .. } = self.tested[t as usize];
             let (a, b) = (slot as usize, other as usize);
             let d2 = distance2(
                 &[self.cx[a], self.cy[a], self.cz[a]],
                 &[self.cx[b], self.cy[b], self.cz[b]],
             );
-            if d2 < self.sphere[t as usize][3] && self.hit(data, t) {
+            if d2 < self.sphere[t as usize][3] && self.exact_within(data, t) {
                 return Some(t);
             }
         }
@@ -554,28 +568,34 @@ impl MarginSweep {
         self.mutual_list.1 = len;
     }
 
-    /// Whether tested pair `t` is closer than the margin: its temporal-coherence bound first, then its
-    /// exact distance (remembered).
+    /// The motion of tested pair `t`'s moving capsules since the sweep was built (settled).
     #[inline]
-    fn hit(&mut self, data: &CollisionData, t: u32) -> bool {
-        let t = t as usize;
+    fn pair_motion(&self, t: u32) -> f64 {
         let Tested {
             slot,
             other,
             mutual,
             ..
-        } = self.tested[t];
-        let slot = slot as usize;
-        self.moving[slot].settle();
-        let mut motion = self.moving[slot].motion;
+        } = self.tested[t as usize];
+        let motion = self.moving[slot as usize].motion;
         if mutual {
-            self.moving[other as usize].settle();
-            motion += self.moving[other as usize].motion;
+            motion + self.moving[other as usize].motion
+        } else {
+            motion
         }
-        if self.key[t] - motion - PRUNE_SLACK >= self.margin {
-            return false;
-        }
-        let ga = self.moving[slot].world();
+    }
+
+    /// Whether tested pair `t` is closer than the margin, by its exact distance, which is remembered
+    /// with the pair's motion (settled) as its temporal-coherence key.
+    #[inline(never)]
+    fn exact_within(&mut self, data: &CollisionData, t: u32) -> bool {
+        let Tested {
+            slot,
+            other,
+            mutual,
+            ..
+        } = self.tested[t as usize];
+        let ga = self.moving[slot as usize].world();
         let distance = if mutual {
             closed_form(&ga, &self.moving[other as usize].world())
         } else {
@@ -583,7 +603,7 @@ impl MarginSweep {
         }
         // No closed form (never for a capsule): counted as within the margin, the safe answer.
         .map_or(f64::NEG_INFINITY, |s| s.distance);
-        self.key[t] = distance + motion;
+        self.key[t as usize] = distance + self.pair_motion(t);
         distance < self.margin
     }
 }

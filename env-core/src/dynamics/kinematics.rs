@@ -60,20 +60,18 @@ pub fn forward_kinematics(model: &ArmModel, data: &mut ArmData, q: &[f64; NQ]) {
 /// Every link frame at `q` in a frame of the caller's choice: `out_r[i]`, `out_p[i]` (`i = 0..=NQ`,
 /// 0 the base link) are the rotation and origin of link `i` in the frame in which the base link has
 /// rotation `r0` and origin `p0` (identity and zero: the base frame, as [`forward_kinematics`];
-/// the base's world pose: the world frame). Reads the sines and cosines [`joint_transforms`] left in
-/// `data` for `q`, which it computes if needed. No quaternions: for callers that need many link
-/// frames fast (the planner's collision check).
+/// the base's world pose: the world frame). No quaternions and no dynamics buffers: for callers
+/// that need many link frames fast (the planner's collision check).
 pub fn link_frames_in(
     model: &ArmModel,
-    data: &mut ArmData,
     q: &[f64; NQ],
     r0: &Matrix3<f64>,
     p0: &Vector3<f64>,
     out_r: &mut [Matrix3<f64>; NQ + 1],
     out_p: &mut [Vector3<f64>; NQ + 1],
 ) {
-    joint_transforms(model, data, q);
-    link_chain(model, &data.joint_sin_cos, r0, p0, out_r, out_p);
+    let sin_cos = q.map(crate::math::sin_cos);
+    link_chain(model, &sin_cos, r0, p0, out_r, out_p);
 }
 
 /// The chain of link frames from the base frame `(r0, p0)`: each joint's child frame is the

@@ -290,7 +290,6 @@ impl PlanningScene {
             let (r, p) = &mut self.link_frames;
             link_frames_in(
                 &self.arm,
-                &mut self.arm_data[arm],
                 qa,
                 &base.rotation.to_rotation_matrix().into_inner(),
                 &base.translation.vector,

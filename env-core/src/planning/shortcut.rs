@@ -1,7 +1,9 @@
 //! Random shortcutting (Geraerts & Overmars, "Creating High-quality Paths for Motion Planning", IJRR 2007,
 //! the waypoint-pair variant): pick two waypoints at random and replace the path between them by the straight
-//! edge when that edge is collision-free. Every accepted edge is checked at the given resolution; a rejected
-//! attempt usually costs a few closure calls thanks to the coarse-to-fine edge check.
+//! edge when that edge is collision-free. Candidates are checked at a coarser spacing first and the
+//! shortcuts left at the end at the given resolution (restoring the original waypoints where one fails),
+//! so every edge returned is free at the resolution; a rejected attempt usually costs a few closure calls
+//! thanks to the coarse-to-fine edge check.
 
 use rand::Rng;
 
@@ -11,17 +13,26 @@ use super::tree::squared_distance;
 /// Cosine above which two consecutive edge directions count as collinear.
 const COLLINEAR_COS: f64 = 1.0 - 1e-12;
 
+/// How much coarser than the final resolution a candidate shortcut is first checked: most candidates
+/// are later replaced by longer ones, so only the shortcuts left in the final path pay for the fine
+/// check.
+pub const COARSE_FACTOR: f64 = 8.0;
+
 /// Shortens a collision-free path by random shortcuts.
 ///
 /// First drops repeated and collinear interior waypoints (the merged edge is the union of two checked edges,
 /// so it needs no new check), then makes `attempts` random attempts: two waypoint indices `i < j - 1` are
-/// drawn and, when the edge `i → j` is free, the waypoints between them are removed.
+/// drawn and, when the edge `i → j` is free at [`COARSE_FACTOR`] × `resolution`, the waypoints between
+/// them are removed. Last, every edge of the result that is a shortcut is checked at `resolution`; one
+/// that fails gets back the original waypoints between its ends (whose edges were already free). So
+/// every edge returned is free at `resolution`, and the fine checks are paid only for the shortcuts
+/// that survive.
 ///
 /// # Arguments
 /// * `path` – flat waypoints `(len x dim)` whose edges are collision-free; start first, goal last.
 /// * `dim` – configuration dimension.
 /// * `attempts` – number of random attempts.
-/// * `resolution` – L∞ spacing of the collision checks along a candidate edge.
+/// * `resolution` – L∞ spacing of the collision checks along an edge of the result.
 /// * `rng` – the randomness (same seed ⇒ same result).
 /// * `is_free` – the caller's configuration validity test.
 ///
@@ -45,10 +56,14 @@ pub fn shortcut<R: Rng + ?Sized>(
     rng: &mut R,
     is_free: &mut dyn FnMut(&[f64]) -> bool,
 ) -> Vec<f64> {
-    let mut out = remove_collinear(path, dim);
+    let base = remove_collinear(path, dim);
+    let row = |i: usize| &base[i * dim..(i + 1) * dim];
+    // The kept waypoints, as indices into `base`; an edge between non-consecutive ones is a shortcut.
+    let mut kept: Vec<usize> = (0..base.len() / dim).collect();
     let mut buf = vec![0.0; dim];
+    let coarse = COARSE_FACTOR * resolution;
     for _ in 0..attempts {
-        let n = out.len() / dim;
+        let n = kept.len();
         if n < 3 {
             break;
         }
@@ -57,10 +72,28 @@ pub fn shortcut<R: Rng + ?Sized>(
         if j < i + 2 {
             continue;
         }
-        let (a, b) = (&out[i * dim..(i + 1) * dim], &out[j * dim..(j + 1) * dim]);
-        if edge_is_free_with(a, b, resolution, EdgeEnds::Known, &mut buf, is_free) {
-            out.drain((i + 1) * dim..j * dim);
+        let (a, b) = (row(kept[i]), row(kept[j]));
+        if edge_is_free_with(a, b, coarse, EdgeEnds::Known, &mut buf, is_free) {
+            kept.drain(i + 1..j);
         }
+    }
+    let mut out = Vec::with_capacity(kept.len() * dim);
+    out.extend_from_slice(row(kept[0]));
+    for pair in kept.windows(2) {
+        let (i, j) = (pair[0], pair[1]);
+        let restore = j > i + 1
+            && !edge_is_free_with(
+                row(i),
+                row(j),
+                resolution,
+                EdgeEnds::Known,
+                &mut buf,
+                is_free,
+            );
+        if restore {
+            out.extend_from_slice(&base[(i + 1) * dim..j * dim]);
+        }
+        out.extend_from_slice(row(j));
     }
     out
 }

@@ -7,6 +7,9 @@
 //! and the quadrant `k mod 4`. Error within a few units in the last place for `|x| < 2²⁰·π/2`
 //! (tested against the standard library); larger or non-finite angles fall back to it.
 
+// The constants are written as fdlibm publishes them (more digits than an f64 holds).
+#![allow(clippy::excessive_precision)]
+
 /// π/2 in three parts: the first two have 33 significant bits, so `k·part` is exact for `|k| < 2²⁰`.
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17e0;
 const PIO2_2: f64 = 6.077_100_506_303_965_976_6e-11;
@@ -42,7 +45,7 @@ const C: [f64; 6] = [
 /// `(sin x, cos x)`, as [`f64::sin_cos`] to a few units in the last place.
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() < REDUCTION_LIMIT) {
+    if x.is_nan() || x.abs() >= REDUCTION_LIMIT {
         return x.sin_cos();
     }
     // Nearest integer by the 1.5·2⁵² shift (no `round` call on baseline x86-64); ties to even.

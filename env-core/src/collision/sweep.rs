@@ -8,14 +8,19 @@
 //! reads them. Per moving capsule, its fixed partners' bounding-sphere centres and squared reach
 //! thresholds lie in chunks of [`LANES`] (structure of arrays), so that the bounding-sphere stage is
 //! branch-free SIMD over plain `f64`s; likewise its moving partners, a run of consecutive slots whose
-//! centres the sweep keeps in arrays of its own. Half-space pairs (the floor) are exact at the price
-//! of a bound: two dot products. Candidates then meet the temporal-coherence bound (last exact
-//! distance less the motion since) and, failing that, the exact closed-form distance.
+//! centres the sweep keeps in arrays of its own. Those chunks are scanned only to rebuild a capsule's
+//! neighbour list (Verlet list): the partners within their threshold plus a skin, valid until the
+//! capsule has moved by the skin. A query walks the lists; each listed pair meets its
+//! temporal-coherence bound (last exact distance less how far its capsules have moved since), then
+//! its bounding spheres, then the exact closed-form distance. Half-space pairs (the floor) are exact
+//! at the price of a bound: three dot products.
 //!
-//! The motion of a capsule between two segments is bounded by the larger end-point displacement: every
-//! point of the core segment moves by at most that much (it is the same convex combination of the
-//! ends), so the capsule stays within that distance of where it was (Hausdorff), and a signed
-//! distance to any convex set drops by at most that much.
+//! How far a capsule has moved between two segments is bounded by the larger end-point displacement:
+//! every point of the core segment moves by at most that much (it is the same convex combination of
+//! the ends), so the capsule stays within that distance of where it was (Hausdorff), and a signed
+//! distance to any convex set drops by at most that much. The bound is taken from where the pair
+//! was last evaluated, not summed along the way, so the planner's jumps between tree branches do not
+//! wear it out.
 
 use nalgebra::Vector3;
 
@@ -37,38 +42,45 @@ const SKIN: f64 = 0.08;
 /// A sentinel partner that never passes the bounding-sphere stage (pads a slot's chunks).
 const PAD_THRESHOLD2: f64 = -1.0;
 
-/// One moving capsule: its core segment now, where its motion was last accumulated, and the motion.
+/// One moving capsule: its core segment now.
 #[derive(Debug, Clone, Copy)]
 struct MovingCapsule {
     radius: f64,
     a: Vector3<f64>,
     b: Vector3<f64>,
-    /// End points at the last motion accumulation.
-    seen_a: Vector3<f64>,
-    seen_b: Vector3<f64>,
-    /// Whether `a`/`b` changed since the last accumulation.
-    moved: bool,
-    /// Accumulated motion bound (m), monotone.
-    motion: f64,
+}
+
+/// A pair's last exact distance and where its moving capsules were then: the distance now is at
+/// least that less how far they have moved since (see the module docs).
+#[derive(Debug, Clone, Copy)]
+struct Key {
+    /// `−∞`: never evaluated.
+    distance: f64,
+    /// The (first) moving capsule's segment at the evaluation.
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    /// The other capsule's, for a pair of two moving capsules.
+    other_a: Vector3<f64>,
+    other_b: Vector3<f64>,
+}
+
+impl Key {
+    const NEVER: Key = Key {
+        distance: f64::NEG_INFINITY,
+        a: Vector3::new(0.0, 0.0, 0.0),
+        b: Vector3::new(0.0, 0.0, 0.0),
+        other_a: Vector3::new(0.0, 0.0, 0.0),
+        other_b: Vector3::new(0.0, 0.0, 0.0),
+    };
+}
+
+/// Largest squared end-point displacement of capsule `m` from the segment `a`–`b`.
+#[inline(always)]
+fn displacement2(m: &MovingCapsule, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    (m.a - a).norm_squared().max((m.b - b).norm_squared())
 }
 
 impl MovingCapsule {
-    /// Brings `motion` up to date with the segment's displacement since the last accumulation.
-    #[inline]
-    fn settle(&mut self) {
-        if self.moved {
-            let shift = (self.a - self.seen_a)
-                .norm_squared()
-                .max((self.b - self.seen_b).norm_squared())
-                .sqrt();
-            // Inflated against rounding (the same slack as the pose setters').
-            self.motion += shift * (1.0 + 1e-12) + 1e-15;
-            self.seen_a = self.a;
-            self.seen_b = self.b;
-            self.moved = false;
-        }
-    }
-
     fn world(&self) -> WorldGeom {
         WorldGeom::Capsule {
             a: self.a,
@@ -220,9 +232,8 @@ pub struct MarginSweep {
     half_space: Vec<HalfSpacePair>,
     /// The tested pairs.
     tested: Vec<Tested>,
-    /// Per tested pair: last exact distance plus the motion of its moving capsules then (`−∞`: never
-    /// evaluated), so that the distance now is at least `key − motion now`.
-    key: Vec<f64>,
+    /// Per tested pair: its temporal-coherence key.
+    key: Vec<Key>,
     /// Tested pair that ended the last query that found one (tried first).
     hint: Option<u32>,
 }
@@ -307,7 +318,7 @@ impl MarginSweep {
                 out.tested.push(Tested::fixed(sm, other, p));
             }
         }
-        out.key = vec![f64::NEG_INFINITY; out.tested.len()];
+        out.key = vec![Key::NEVER; out.tested.len()];
         out.sphere = vec![[0.0; 4]; out.tested.len()];
         let skin2 = |t2: f64| (t2.sqrt() + SKIN).powi(2);
         for partners in fixed {
@@ -381,10 +392,6 @@ impl MarginSweep {
             radius,
             a: nan,
             b: nan,
-            seen_a: nan,
-            seen_b: nan,
-            moved: false,
-            motion: 0.0,
         });
         Ok(())
     }
@@ -421,12 +428,6 @@ impl MarginSweep {
         }
         let s = slot as usize;
         let m = &mut self.moving[s];
-        if m.seen_a.x.is_nan() {
-            // First placement: nothing has been evaluated, so no motion to account for.
-            (m.seen_a, m.seen_b) = (a, b);
-        } else if a != m.a || b != m.b {
-            m.moved = true;
-        }
         (m.a, m.b) = (a, b);
         let c = 0.5 * (a + b);
         (self.cx[s], self.cy[s], self.cz[s]) = (c.x, c.y, c.z);
@@ -449,15 +450,8 @@ impl MarginSweep {
 
     /// The tested pair [`MarginSweep::any_within`] reports, by index.
     fn first_within(&mut self, data: &CollisionData) -> Option<u32> {
-        // Every capsule's motion up to date, so that a pair's temporal-coherence bound is a subtraction.
-        for m in &mut self.moving {
-            m.settle();
-        }
-        // A pair cannot be within the margin while its last exact distance, less the motion since,
-        // stays at or above this.
-        let keep = self.margin + PRUNE_SLACK;
         if let Some(t) = self.hint {
-            if self.key[t as usize] - self.pair_motion(t) < keep && self.exact_within(data, t) {
+            if self.may_be_within(t) && self.exact_within(data, t) {
                 return Some(t);
             }
         }
@@ -478,11 +472,10 @@ impl MarginSweep {
             if distance2(&c, &self.fixed_built[slot]) >= SKIN * SKIN {
                 self.rebuild_fixed_list(slot, c);
             }
-            let motion = self.moving[slot].motion;
             let (start, len) = self.fixed_lists[slot];
             for i in start..start + len {
                 let t = self.neighbours[i as usize];
-                if self.key[t as usize] - motion >= keep {
+                if !self.may_be_within(t) {
                     continue;
                 }
                 let [x, y, z, t2] = self.sphere[t as usize];
@@ -503,7 +496,7 @@ impl MarginSweep {
         let (start, len) = self.mutual_list;
         for i in start..start + len {
             let t = self.neighbours[i as usize];
-            if self.key[t as usize] - self.pair_motion(t) >= keep {
+            if !self.may_be_within(t) {
                 continue;
             }
             let Tested { slot, other, .. } = self.tested[t as usize];
@@ -568,25 +561,33 @@ impl MarginSweep {
         self.mutual_list.1 = len;
     }
 
-    /// The motion of tested pair `t`'s moving capsules since the sweep was built (settled).
-    #[inline]
-    fn pair_motion(&self, t: u32) -> f64 {
+    /// Whether tested pair `t` may be within the margin by its key: not when its last exact distance
+    /// exceeds the margin by more than its capsules have moved since (compared squared; for two
+    /// moving capsules `(d₁ + d₂)² ≤ 2(d₁² + d₂²)`).
+    #[inline(always)]
+    fn may_be_within(&self, t: u32) -> bool {
+        let key = &self.key[t as usize];
+        let room = key.distance - self.margin - PRUNE_SLACK;
+        if !(room > 0.0) {
+            return true;
+        }
         let Tested {
             slot,
             other,
             mutual,
             ..
         } = self.tested[t as usize];
-        let motion = self.moving[slot as usize].motion;
+        let moved2 = displacement2(&self.moving[slot as usize], &key.a, &key.b);
         if mutual {
-            motion + self.moving[other as usize].motion
+            let other2 = displacement2(&self.moving[other as usize], &key.other_a, &key.other_b);
+            2.0 * (moved2 + other2) >= room * room
         } else {
-            motion
+            moved2 >= room * room
         }
     }
 
     /// Whether tested pair `t` is closer than the margin, by its exact distance, which is remembered
-    /// with the pair's motion (settled) as its temporal-coherence key.
+    /// with where its capsules are as its temporal-coherence key.
     #[inline(never)]
     fn exact_within(&mut self, data: &CollisionData, t: u32) -> bool {
         let Tested {
@@ -603,7 +604,19 @@ impl MarginSweep {
         }
         // No closed form (never for a capsule): counted as within the margin, the safe answer.
         .map_or(f64::NEG_INFINITY, |s| s.distance);
-        self.key[t as usize] = distance + self.pair_motion(t);
+        let m = &self.moving[slot as usize];
+        let o = &self.moving[if mutual {
+            other as usize
+        } else {
+            slot as usize
+        }];
+        self.key[t as usize] = Key {
+            distance,
+            a: m.a,
+            b: m.b,
+            other_a: o.a,
+            other_b: o.b,
+        };
         distance < self.margin
     }
 }

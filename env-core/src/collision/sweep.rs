@@ -568,7 +568,7 @@ impl MarginSweep {
     fn may_be_within(&self, t: u32) -> bool {
         let key = &self.key[t as usize];
         let room = key.distance - self.margin - PRUNE_SLACK;
-        if !(room > 0.0) {
+        if room.is_nan() || room <= 0.0 {
             return true;
         }
         let Tested {

@@ -51,33 +51,37 @@ struct MovingCapsule {
 }
 
 /// A pair's last exact distance and where its moving capsules were then: the distance now is at
-/// least that less how far they have moved since (see the module docs).
+/// least that less how far they have moved since (see the module docs). One cache line: a list walk
+/// touches one per pair.
 #[derive(Debug, Clone, Copy)]
+#[repr(align(64))]
 struct Key {
-    /// `−∞`: never evaluated.
-    distance: f64,
+    /// `(d − margin − slack)²` for the last exact distance `d` when that exceeds the margin, else
+    /// −1 (also: never evaluated): the pair is settled while its capsules moved less than the root.
+    room2: f64,
     /// The (first) moving capsule's segment at the evaluation.
     a: Vector3<f64>,
     b: Vector3<f64>,
-    /// The other capsule's, for a pair of two moving capsules.
-    other_a: Vector3<f64>,
-    other_b: Vector3<f64>,
 }
 
 impl Key {
     const NEVER: Key = Key {
-        distance: f64::NEG_INFINITY,
+        room2: -1.0,
         a: Vector3::new(0.0, 0.0, 0.0),
         b: Vector3::new(0.0, 0.0, 0.0),
-        other_a: Vector3::new(0.0, 0.0, 0.0),
-        other_b: Vector3::new(0.0, 0.0, 0.0),
     };
 }
 
 /// Largest squared end-point displacement of capsule `m` from the segment `a`–`b`.
 #[inline(always)]
 fn displacement2(m: &MovingCapsule, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
-    (m.a - a).norm_squared().max((m.b - b).norm_squared())
+    let (da, db) = ((m.a - a).norm_squared(), (m.b - b).norm_squared());
+    // Not `f64::max`, which prefers a number to NaN: a NaN here must compare as "moved".
+    if da.is_nan() || da > db {
+        da
+    } else {
+        db
+    }
 }
 
 impl MovingCapsule {
@@ -234,6 +238,9 @@ pub struct MarginSweep {
     tested: Vec<Tested>,
     /// Per tested pair: its temporal-coherence key.
     key: Vec<Key>,
+    /// Per tested pair of two moving capsules: the other capsule's segment at the last exact
+    /// distance (unused for the others).
+    other_anchor: Vec<(Vector3<f64>, Vector3<f64>)>,
     /// Tested pair that ended the last query that found one (tried first).
     hint: Option<u32>,
 }
@@ -276,7 +283,22 @@ impl MarginSweep {
         let n = out.moving.len();
         let mut fixed: Vec<Vec<(Vector3<f64>, f64, u32)>> = vec![Vec::new(); n];
         let mut mutual: Vec<Vec<(u32, f64, u32)>> = vec![Vec::new(); n];
-        for &p in pairs {
+        // Tested-pair order: fixed partners slot by slot, then arm–arm, then half-space pairs, so
+        // that the keys a capsule's list walks lie together in memory.
+        let class = |p: u32| {
+            let pair = &model.pairs()[p as usize];
+            let (ma, mb) = (is_moving(pair.geom_a), is_moving(pair.geom_b));
+            let slot = out.slot_of[if ma { pair.geom_a } else { pair.geom_b }];
+            let kind = if pair.kind == PairKind::HalfSpace {
+                2
+            } else {
+                u8::from(ma && mb)
+            };
+            (kind, slot)
+        };
+        let mut ordered = pairs.to_vec();
+        ordered.sort_by_key(|&p| class(p));
+        for &p in &ordered {
             let pair = &model.pairs()[p as usize];
             let (a, b) = (pair.geom_a, pair.geom_b);
             let threshold2 = (pair.bound_sum + margin + PRUNE_SLACK).max(0.0).powi(2);
@@ -319,6 +341,7 @@ impl MarginSweep {
             }
         }
         out.key = vec![Key::NEVER; out.tested.len()];
+        out.other_anchor = vec![(Vector3::zeros(), Vector3::zeros()); out.tested.len()];
         out.sphere = vec![[0.0; 4]; out.tested.len()];
         let skin2 = |t2: f64| (t2.sqrt() + SKIN).powi(2);
         for partners in fixed {
@@ -472,10 +495,12 @@ impl MarginSweep {
             if distance2(&c, &self.fixed_built[slot]) >= SKIN * SKIN {
                 self.rebuild_fixed_list(slot, c);
             }
+            let m = self.moving[slot];
             let (start, len) = self.fixed_lists[slot];
-            for i in start..start + len {
-                let t = self.neighbours[i as usize];
-                if !self.may_be_within(t) {
+            for i in start as usize..(start + len) as usize {
+                let t = self.neighbours[i];
+                let key = &self.key[t as usize];
+                if displacement2(&m, &key.a, &key.b) < key.room2 {
                     continue;
                 }
                 let [x, y, z, t2] = self.sphere[t as usize];
@@ -567,10 +592,6 @@ impl MarginSweep {
     #[inline(always)]
     fn may_be_within(&self, t: u32) -> bool {
         let key = &self.key[t as usize];
-        let room = key.distance - self.margin - PRUNE_SLACK;
-        if room.is_nan() || room <= 0.0 {
-            return true;
-        }
         let Tested {
             slot,
             other,
@@ -579,10 +600,11 @@ impl MarginSweep {
         } = self.tested[t as usize];
         let moved2 = displacement2(&self.moving[slot as usize], &key.a, &key.b);
         if mutual {
-            let other2 = displacement2(&self.moving[other as usize], &key.other_a, &key.other_b);
-            2.0 * (moved2 + other2) >= room * room
+            let (oa, ob) = &self.other_anchor[t as usize];
+            let other2 = displacement2(&self.moving[other as usize], oa, ob);
+            2.0 * (moved2 + other2) >= key.room2
         } else {
-            moved2 >= room * room
+            moved2 >= key.room2
         }
     }
 
@@ -605,18 +627,16 @@ impl MarginSweep {
         // No closed form (never for a capsule): counted as within the margin, the safe answer.
         .map_or(f64::NEG_INFINITY, |s| s.distance);
         let m = &self.moving[slot as usize];
-        let o = &self.moving[if mutual {
-            other as usize
-        } else {
-            slot as usize
-        }];
+        let room = distance - self.margin - PRUNE_SLACK;
         self.key[t as usize] = Key {
-            distance,
+            room2: if room > 0.0 { room * room } else { -1.0 },
             a: m.a,
             b: m.b,
-            other_a: o.a,
-            other_b: o.b,
         };
+        if mutual {
+            let o = &self.moving[other as usize];
+            self.other_anchor[t as usize] = (o.a, o.b);
+        }
         distance < self.margin
     }
 }

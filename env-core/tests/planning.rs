@@ -794,3 +794,40 @@ fn goal_directional_with_a_sample_area_covering_the_space_is_rrt_connect() {
         assert_eq!(rc, gd, "seed {seed}");
     }
 }
+
+#[test]
+fn shortcut_never_keeps_an_edge_that_only_the_coarse_check_passed() {
+    // A wall 1.6 cm thick at x ∈ (0.542, 0.558), |y| < 1.5, between the points of the coarse
+    // (8 × 1 cm) checks of every edge through it — e.g. (0, 0) → (1, 0) is checked at x = 7/13,
+    // 8/13 coarse, at x = 0.55 fine — so only the fine check finds it. The detour around it is
+    // free. Whatever the random shortcuts try, every edge returned must be free at 1 cm.
+    let mut wall = |q: &[f64]| !(q[0] > 0.542 && q[0] < 0.558 && q[1].abs() < 1.5);
+    let detour = [0.0, 0.0, 0.0, 2.0, 1.0, 2.0, 1.0, 0.0];
+    assert!(edge_is_free(&[0.0, 0.0], &[1.0, 0.0], 0.08, &mut wall));
+    assert!(!edge_is_free(
+        &[0.0, 0.0],
+        &[1.0, 0.0],
+        RESOLUTION,
+        &mut wall
+    ));
+    let mut restored = 0;
+    for seed in 0..20 {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let short = shortcut(&detour, 2, 50, RESOLUTION, &mut rng, &mut wall);
+        let rows: Vec<&[f64]> = short.chunks_exact(2).collect();
+        for edge in rows.windows(2) {
+            assert!(
+                edge_is_free(edge[0], edge[1], RESOLUTION, &mut wall),
+                "seed {seed}: {short:?}"
+            );
+        }
+        assert_eq!(&short[..2], &[0.0, 0.0]);
+        assert_eq!(&short[short.len() - 2..], &[1.0, 0.0]);
+        restored += usize::from(short == detour);
+    }
+    // The coarse check accepted the blocked edge, the fine one sent the path back round the wall.
+    assert_eq!(
+        restored, 20,
+        "the detour is the only free path through these waypoints"
+    );
+}

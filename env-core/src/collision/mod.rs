@@ -13,7 +13,8 @@
 //!   points), [`any_within`] (early exit, the planner's validity check), [`contacts`] (all pairs in
 //!   penetration, for events). A [`PairFilter`] selects the groups looked at (e.g.
 //!   [`PairFilter::ROBOT_HUMAN`]). [`MarginSweep`]: `any_within` prepared for many queries in which
-//!   only some geoms move (the planner's arms).
+//!   only some geoms move and those are capsules set straight from forward kinematics (the planner's
+//!   arms): neighbour lists, a displacement-based coherence bound, no pose updates.
 //!
 //! **Signed distances.** Every distance is signed: positive = separation, negative = penetration depth.
 //! It is the exact translational depth for every pair: closed forms for capsule–capsule,

@@ -830,4 +830,6 @@ fn shortcut_never_keeps_an_edge_that_only_the_coarse_check_passed() {
         restored, 20,
         "the detour is the only free path through these waypoints"
     );
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    assert!(shortcut(&[], 2, 10, RESOLUTION, &mut rng, &mut wall).is_empty());
 }

@@ -389,14 +389,36 @@ fn capsule_cuboid(
     })
 }
 
+/// The end of the segment `a`–`b` deepest in direction `−n` (a capsule's support point before its
+/// radius).
+#[inline(always)]
+fn segment_deepest(a: &Vector3<f64>, b: &Vector3<f64>, n: &Vector3<f64>) -> Vector3<f64> {
+    if n.dot(a) <= n.dot(b) {
+        *a
+    } else {
+        *b
+    }
+}
+
+/// Signed distance of the capsule `a`–`b`, `radius` from the half-space `{p : n·p ≤ o}`: the same
+/// value as [`closed_form`], without the witness points.
+#[inline(always)]
+pub(crate) fn capsule_halfspace_distance(
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    radius: f64,
+    n: &Vector3<f64>,
+    o: f64,
+) -> f64 {
+    (n.dot(&segment_deepest(a, b, n)) - o) - radius
+}
+
 /// Any shape except a half-space vs the half-space `{p : n·p ≤ o}`: the support point of the shape in
 /// direction `−n` against the plane.
 #[inline]
 fn geom_halfspace(g: &WorldGeom, n: &Vector3<f64>, o: f64) -> SignedDistance {
     let (deepest, radius) = match g {
-        WorldGeom::Capsule { a, b, radius } => {
-            (if n.dot(a) <= n.dot(b) { *a } else { *b }, *radius)
-        }
+        WorldGeom::Capsule { a, b, radius } => (segment_deepest(a, b, n), *radius),
         WorldGeom::Sphere { centre, radius } => (*centre, *radius),
         WorldGeom::Cuboid {
             centre,

@@ -6,11 +6,11 @@
 //! moving capsules: the caller sets each one's core segment straight from forward kinematics
 //! ([`MarginSweep::set_segment`], no pose, quaternion or [`CollisionData`] update), and a query only
 //! reads them. Per moving capsule, its fixed partners' bounding-sphere centres and squared reach
-//! thresholds lie in chunks of [`LANES`] (structure of arrays), so that the bounding-sphere stage is
-//! branch-free SIMD over plain `f64`s; likewise its moving partners, a run of consecutive slots whose
-//! centres the sweep keeps in arrays of its own. Those chunks are scanned only to rebuild a capsule's
-//! neighbour list (Verlet list): the partners within their threshold plus a skin, valid until the
-//! capsule has moved by the skin. A query walks the lists; each listed pair meets its
+//! thresholds lie in chunks of [`LANES`] (structure of arrays, scanned branch-free as packed
+//! `f64`s); likewise its moving partners, a run of consecutive slots whose centres the sweep keeps in
+//! arrays of its own. Those chunks are scanned only to rebuild a capsule's neighbour list (Verlet
+//! list): the partners within their threshold plus a skin, valid until the capsule has moved by the
+//! skin. A query walks the lists; each listed pair meets its
 //! temporal-coherence bound (last exact distance less how far its capsules have moved since), then
 //! its bounding spheres, then the exact closed-form distance. Half-space pairs (the floor) are exact
 //! at the price of a bound: three dot products.
@@ -26,7 +26,7 @@ use nalgebra::Vector3;
 
 use super::data::CollisionData;
 use super::model::{CollisionModel, PairKind};
-use super::narrow::{closed_form, WorldGeom};
+use super::narrow::{capsule_halfspace_distance, closed_form, WorldGeom};
 use super::query::PRUNE_SLACK;
 use super::shape::Shape;
 use crate::error::{Error, Result};
@@ -70,17 +70,12 @@ impl Key {
         a: Vector3::new(0.0, 0.0, 0.0),
         b: Vector3::new(0.0, 0.0, 0.0),
     };
-}
 
-/// Largest squared end-point displacement of capsule `m` from the segment `a`–`b`.
-#[inline(always)]
-fn displacement2(m: &MovingCapsule, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
-    let (da, db) = ((m.a - a).norm_squared(), (m.b - b).norm_squared());
-    // Not `f64::max`, which prefers a number to NaN: a NaN here must compare as "moved".
-    if da.is_nan() || da > db {
-        da
-    } else {
-        db
+    /// Whether the pair is still clear of the margin after its capsules moved by `moved2` (squared;
+    /// NaN is never clear).
+    #[inline(always)]
+    fn settled(&self, moved2: f64) -> bool {
+        moved2 < self.room2
     }
 }
 
@@ -90,6 +85,18 @@ impl MovingCapsule {
             a: self.a,
             b: self.b,
             radius: self.radius,
+        }
+    }
+
+    /// Largest squared end-point displacement from the segment `a`–`b`.
+    #[inline(always)]
+    fn displacement2(&self, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+        let (da, db) = ((self.a - a).norm_squared(), (self.b - b).norm_squared());
+        // Not `f64::max`, which prefers a number to NaN: a NaN here must compare as "moved".
+        if da.is_nan() || da > db {
+            da
+        } else {
+            db
         }
     }
 }
@@ -176,6 +183,16 @@ fn near_lanes(
         mask |= u32::from(d2[k] < threshold2[k]) << k;
     }
     mask
+}
+
+/// Appends to `list` (from index `*len`) the tested pairs of `chunk` whose bits are set in `near`.
+#[inline(always)]
+fn push_lanes(list: &mut [u32], len: &mut u32, mut near: u32, chunk: &Chunk) {
+    while near != 0 {
+        list[*len as usize] = chunk.tested[near.trailing_zeros() as usize];
+        *len += 1;
+        near &= near - 1;
+    }
 }
 
 /// A moving capsule's moving partners: the slots `first..first + LANES·(end − start)` against the
@@ -283,25 +300,13 @@ impl MarginSweep {
         let n = out.moving.len();
         let mut fixed: Vec<Vec<(Vector3<f64>, f64, u32)>> = vec![Vec::new(); n];
         let mut mutual: Vec<Vec<(u32, f64, u32)>> = vec![Vec::new(); n];
-        // Tested-pair order: fixed partners slot by slot, then arm–arm, then half-space pairs, so
-        // that the keys a capsule's list walks lie together in memory.
-        let class = |p: u32| {
-            let pair = &model.pairs()[p as usize];
-            let (ma, mb) = (is_moving(pair.geom_a), is_moving(pair.geom_b));
-            let slot = out.slot_of[if ma { pair.geom_a } else { pair.geom_b }];
-            let kind = if pair.kind == PairKind::HalfSpace {
-                2
-            } else {
-                u8::from(ma && mb)
-            };
-            (kind, slot)
-        };
-        let mut ordered = pairs.to_vec();
-        ordered.sort_by_key(|&p| class(p));
-        for &p in &ordered {
+        // Each pair as (kind: 0 fixed partner, 1 arm–arm, 2 half-space; its moving slot; the other
+        // geom; the pair), in tested order: fixed partners slot by slot, then arm–arm, then
+        // half-space pairs, so that the keys a capsule's list walks lie together in memory.
+        let mut classified = Vec::with_capacity(pairs.len());
+        for &p in pairs {
             let pair = &model.pairs()[p as usize];
             let (a, b) = (pair.geom_a, pair.geom_b);
-            let threshold2 = (pair.bound_sum + margin + PRUNE_SLACK).max(0.0).powi(2);
             let (m, other) = match (is_moving(a), is_moving(b)) {
                 (true, _) => (a, b),
                 (false, true) => (b, a),
@@ -310,34 +315,48 @@ impl MarginSweep {
                     continue;
                 }
             };
-            let sm = out.slot_of[m];
-            let t = out.tested.len() as u32;
-            if pair.kind == PairKind::HalfSpace {
-                // The moving geom is a capsule, so the other is the half-space.
-                let WorldGeom::HalfSpace { normal, offset } = data.geom_world[other] else {
-                    unreachable!("a half-space pair with a capsule");
-                };
-                out.half_space.push(HalfSpacePair {
-                    slot: sm,
-                    normal,
-                    offset,
-                    tested: t,
-                });
-                out.tested.push(Tested::fixed(sm, other, p));
-            } else if is_moving(other) {
-                let so = out.slot_of[other];
-                // Each row belongs to the lower slot and looks at higher ones.
-                let (lo, hi) = (sm.min(so), sm.max(so));
-                mutual[lo as usize].push((hi, threshold2, t));
-                out.tested.push(Tested {
-                    slot: lo,
-                    other: hi,
-                    mutual: true,
-                    pair: p,
-                });
+            let kind = if pair.kind == PairKind::HalfSpace {
+                2u8
             } else {
-                fixed[sm as usize].push((data.geom_bound_centre[other], threshold2, t));
-                out.tested.push(Tested::fixed(sm, other, p));
+                u8::from(is_moving(other))
+            };
+            classified.push((kind, out.slot_of[m], other, p));
+        }
+        classified.sort_by_key(|&(kind, slot, _, _)| (kind, slot));
+        for (kind, sm, other, p) in classified {
+            let pair = &model.pairs()[p as usize];
+            let threshold2 = (pair.bound_sum + margin + PRUNE_SLACK).max(0.0).powi(2);
+            let t = out.tested.len() as u32;
+            match kind {
+                2 => {
+                    // The moving geom is a capsule, so the other is the half-space.
+                    let WorldGeom::HalfSpace { normal, offset } = data.geom_world[other] else {
+                        unreachable!("a half-space pair with a capsule");
+                    };
+                    out.half_space.push(HalfSpacePair {
+                        slot: sm,
+                        normal,
+                        offset,
+                        tested: t,
+                    });
+                    out.tested.push(Tested::fixed(sm, other, p));
+                }
+                1 => {
+                    let so = out.slot_of[other];
+                    // Each row belongs to the lower slot and looks at higher ones.
+                    let (lo, hi) = (sm.min(so), sm.max(so));
+                    mutual[lo as usize].push((hi, threshold2, t));
+                    out.tested.push(Tested {
+                        slot: lo,
+                        other: hi,
+                        mutual: true,
+                        pair: p,
+                    });
+                }
+                _ => {
+                    fixed[sm as usize].push((data.geom_bound_centre[other], threshold2, t));
+                    out.tested.push(Tested::fixed(sm, other, p));
+                }
             }
         }
         out.key = vec![Key::NEVER; out.tested.len()];
@@ -434,11 +453,6 @@ impl MarginSweep {
         self.tested.is_empty()
     }
 
-    /// Whether geom `geom` is one of the sweep's moving capsules (its segment is needed).
-    pub fn is_moving(&self, geom: usize) -> bool {
-        self.slot_of.get(geom).is_some_and(|&s| s != u32::MAX)
-    }
-
     /// Sets the core segment `a`–`b` (world frame) of moving geom `geom` (for a sphere `a = b` = its
     /// centre). A geom the sweep does not move is ignored.
     #[inline]
@@ -480,13 +494,7 @@ impl MarginSweep {
         }
         for h in &self.half_space {
             let m = &self.moving[h.slot as usize];
-            // As `geom_halfspace`: the deeper end's height, less the radius.
-            let deepest = if h.normal.dot(&m.a) <= h.normal.dot(&m.b) {
-                m.a
-            } else {
-                m.b
-            };
-            if h.normal.dot(&deepest) - h.offset - m.radius < self.margin {
+            if capsule_halfspace_distance(&m.a, &m.b, m.radius, &h.normal, h.offset) < self.margin {
                 return Some(h.tested);
             }
         }
@@ -500,7 +508,7 @@ impl MarginSweep {
             for i in start as usize..(start + len) as usize {
                 let t = self.neighbours[i];
                 let key = &self.key[t as usize];
-                if displacement2(&m, &key.a, &key.b) < key.room2 {
+                if key.settled(m.displacement2(&key.a, &key.b)) {
                     continue;
                 }
                 let [x, y, z, t2] = self.sphere[t as usize];
@@ -541,16 +549,11 @@ impl MarginSweep {
     fn rebuild_fixed_list(&mut self, slot: usize, c: [f64; 3]) {
         self.fixed_built[slot] = c;
         let (start, end) = self.fixed_ranges[slot];
-        let first = self.fixed_lists[slot].0;
+        let list = &mut self.neighbours[self.fixed_lists[slot].0 as usize..];
         let mut len = 0;
         for chunk in &self.fixed_chunks[start as usize..end as usize] {
-            let mut near = near_lanes(&chunk.x, &chunk.y, &chunk.z, &chunk.skin2, &c);
-            while near != 0 {
-                self.neighbours[(first + len) as usize] =
-                    chunk.tested[near.trailing_zeros() as usize];
-                len += 1;
-                near &= near - 1;
-            }
+            let near = near_lanes(&chunk.x, &chunk.y, &chunk.z, &chunk.skin2, &c);
+            push_lanes(list, &mut len, near, chunk);
         }
         self.fixed_lists[slot].1 = len;
     }
@@ -560,7 +563,7 @@ impl MarginSweep {
         for s in 0..self.moving.len() {
             self.mutual_built[s] = [self.cx[s], self.cy[s], self.cz[s]];
         }
-        let first = self.mutual_list.0;
+        let list = &mut self.neighbours[self.mutual_list.0 as usize..];
         let mut len = 0;
         for row in &self.mutual_rows {
             let s = row.slot as usize;
@@ -574,13 +577,7 @@ impl MarginSweep {
                     self.cz[lanes].try_into().expect("LANES"),
                 );
                 let chunk = &self.mutual_chunks[i as usize];
-                let mut near = near_lanes(x, y, z, &chunk.skin2, &c);
-                while near != 0 {
-                    self.neighbours[(first + len) as usize] =
-                        chunk.tested[near.trailing_zeros() as usize];
-                    len += 1;
-                    near &= near - 1;
-                }
+                push_lanes(list, &mut len, near_lanes(x, y, z, &chunk.skin2, &c), chunk);
             }
         }
         self.mutual_list.1 = len;
@@ -598,14 +595,12 @@ impl MarginSweep {
             mutual,
             ..
         } = self.tested[t as usize];
-        let moved2 = displacement2(&self.moving[slot as usize], &key.a, &key.b);
+        let mut moved2 = self.moving[slot as usize].displacement2(&key.a, &key.b);
         if mutual {
             let (oa, ob) = &self.other_anchor[t as usize];
-            let other2 = displacement2(&self.moving[other as usize], oa, ob);
-            2.0 * (moved2 + other2) >= key.room2
-        } else {
-            moved2 >= key.room2
+            moved2 = 2.0 * (moved2 + self.moving[other as usize].displacement2(oa, ob));
         }
+        !key.settled(moved2)
     }
 
     /// Whether tested pair `t` is closer than the margin, by its exact distance, which is remembered

@@ -1,4 +1,5 @@
-//! Forward kinematics: every link frame and the tool centre point in the base frame.
+//! Forward kinematics: every link frame and the tool centre point in the base frame, and the link
+//! frames alone in any frame (for the planner's collision check).
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 

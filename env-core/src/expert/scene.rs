@@ -48,9 +48,7 @@ pub struct PlanningScene {
     /// placed). An arm that does not move between checks (the expert plans one arm at a time) is not
     /// placed again.
     posed: [([f64; NQ], f64); 2],
-    /// Scratch: one arm's link frames in the world, `(rotations, origins)`.
-    link_frames: ([Matrix3<f64>; NQ + 1], [Vector3<f64>; NQ + 1]),
-    /// Rotation of the tool frame in the bracelet frame.
+    /// Rotation of the tool frame in the bracelet frame (a model constant, as a matrix).
     tool_rotation: Matrix3<f64>,
     /// Margin used by [`PlanningScene::is_valid`] (m).
     pub margin: f64,
@@ -126,7 +124,6 @@ impl PlanningScene {
             arm_reach,
             sweep: None,
             posed: [UNPOSED; 2],
-            link_frames: ([Matrix3::identity(); NQ + 1], [Vector3::zeros(); NQ + 1]),
             tool_rotation,
             margin: PLANNING_MARGIN,
             checks: 0,
@@ -287,14 +284,14 @@ impl PlanningScene {
             }
             self.posed[arm] = (*qa, w);
             let base = &self.world_from_base[arm];
-            let (r, p) = &mut self.link_frames;
+            let (mut r, mut p) = ([Matrix3::zeros(); NQ + 1], [Vector3::zeros(); NQ + 1]);
             link_frames_in(
                 &self.arm,
                 qa,
                 &base.rotation.to_rotation_matrix().into_inner(),
                 &base.translation.vector,
-                r,
-                p,
+                &mut r,
+                &mut p,
             );
             for (&(g, frame), c) in self.geoms.arm_links[arm].iter().zip(&self.arm.capsules) {
                 let (r, p) = (&r[frame], &p[frame]);

@@ -57,6 +57,9 @@ pub fn shortcut<R: Rng + ?Sized>(
     is_free: &mut dyn FnMut(&[f64]) -> bool,
 ) -> Vec<f64> {
     let base = remove_collinear(path, dim);
+    if base.is_empty() {
+        return base;
+    }
     let row = |i: usize| &base[i * dim..(i + 1) * dim];
     // The kept waypoints, as indices into `base`; an edge between non-consecutive ones is a shortcut.
     let mut kept: Vec<usize> = (0..base.len() / dim).collect();

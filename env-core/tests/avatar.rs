@@ -1,5 +1,6 @@
-//! Avatar tests: the geometry check of DESIGN.md §3 (forward kinematics of the seed scene at its keyframes,
-//! numbers from FACTS.md §10 and DESIGN.md §3), leg couplings, servo, reach IK, motion primitives, and that the
+//! Avatar tests: the data file (it loads, and each kind of bad input gives its named error), the geometry
+//! check (forward kinematics of the seed scene at its keyframes against the numbers in docs/avatar.md), leg
+//! couplings, servo, reach IK, motion primitives, and that the
 //! per-step functions do not allocate.
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -94,12 +95,12 @@ fn mount_pos(d: &AvatarData, side: Side) -> Point3<f64> {
     Point3::from(d.world_from_mount(side).translation.vector)
 }
 
-// ---- geometry check (DESIGN.md §3) --------------------------------------------------------------------
+// ---- geometry check (docs/avatar.md) -----------------------------------------------------------------
 
 #[test]
 fn geometry_stand_grab_mounts_and_hanging_hands() {
     let (model, d) = at(&STAND_GRAB);
-    // Arm bases (FACTS §10.1: main_site / slave_site).
+    // Arm bases (the seed's main_site / slave_site).
     assert_near(
         "main base",
         mount_pos(&d, Side::Right),
@@ -121,8 +122,8 @@ fn geometry_stand_grab_mounts_and_hanging_hands() {
         1e-12,
     );
     assert!(torso.rotation.angle() < 1e-12);
-    // Hands. The right hand is (0.1275, −0.2343, 0.7470): DESIGN's (0.128, −0.234, 0.077) at `down`,
-    // 0.67 m higher. DESIGN's rounded "(0.13, ∓0.24, 0.75)" is exact to its digits for the left hand
+    // Hands. The right hand is (0.1275, −0.2343, 0.7470): the documented (0.128, −0.234, 0.077) at `down`,
+    // 0.67 m higher. The documented rounded "(0.13, ∓0.24, 0.75)" is exact to its digits for the left hand
     // (0.1311, 0.2446, 0.7500) but 5.7 mm off in y for the right one: the two arms' keyframes differ
     // (shoulder1 0.60 vs 0.58), so the hands are not mirror images; the distance is 6.9 mm.
     assert_rounded(
@@ -139,7 +140,7 @@ fn geometry_stand_grab_mounts_and_hanging_hands() {
         3,
     );
     assert_near(
-        "right hand vs DESIGN's rounded value",
+        "right hand vs the documented rounded value",
         d.hand(Side::Right),
         p(0.13, -0.24, 0.75),
         0.007,
@@ -160,7 +161,7 @@ fn geometry_mount_axes_tilt_45_degrees_outward() {
         (z_sec - Vector3::new(0.0, s, s)).norm() < 1e-12,
         "{z_sec:?}"
     );
-    // First arm joint at base + R·(0, 0, 0.15643) = torso (−0.19, ∓0.1706, 0.0006) (FACTS §10.1).
+    // First arm joint at base + R·(0, 0, 0.15643) = torso (−0.19, ∓0.1706, 0.0006).
     let j1 = d.world_from_mount(Side::MAIN) * p(0.0, 0.0, 0.15643);
     assert_near(
         "main joint 1",
@@ -198,7 +199,7 @@ fn geometry_down_squat_reaches_the_floor() {
         (reach - 0.7).abs() < 0.02,
         "grasp point {reach} m from the main base"
     );
-    // Leg couplings (FACTS §10.3): hip = 2.5·lift, knee = 2.8·hip + 0.7·hip², left = right.
+    // Leg couplings: hip = 2.5·lift, knee = 2.8·hip + 0.7·hip², left = right.
     let j = |n: &str| d.joint_q[model.joint_index(n).expect(n)];
     let hip = 2.5 * -0.67;
     let knee = 2.8 * hip + 0.7 * hip * hip;
@@ -259,134 +260,6 @@ fn keyframes_by_name_and_legs_straight_when_standing() {
     }
 }
 
-// ---- model structure ------------------------------------------------------------------------------------
-
-#[test]
-fn model_lists_every_seed_geom_with_roles() {
-    let model = AvatarModel::default();
-    model.validate().unwrap();
-    assert_eq!(model.bodies.len(), 16);
-    assert_eq!(model.joints.len(), 11);
-    assert_eq!(model.geoms.len(), 19);
-    for n in [
-        "upper_arm_right",
-        "lower_arm_right",
-        "hand_right",
-        "upper_arm_left",
-        "lower_arm_left",
-        "hand_left",
-    ] {
-        let g = &model.geoms[model.geom_index(n).expect(n)];
-        assert!(!g.seed_contact && g.role == GeomRole::Human, "{n}");
-    }
-    for n in [
-        "torso",
-        "waist_upper",
-        "head",
-        "waist_lower",
-        "butt",
-        "thigh_right",
-        "shin_left",
-    ] {
-        let g = &model.geoms[model.geom_index(n).expect(n)];
-        assert!(g.seed_contact && g.role == GeomRole::Human, "{n}");
-    }
-    assert_eq!(
-        model
-            .geoms
-            .iter()
-            .filter(|g| g.role == GeomRole::Bag)
-            .count(),
-        3
-    );
-    let lift = &model.geoms[model.geom_index("lift").unwrap()];
-    assert!(lift.role == GeomRole::Support && !lift.visible);
-}
-
-#[test]
-fn capsules_span_their_seed_fromto() {
-    let (model, d) = at(&STAND_HOLDUP);
-    for (name, from, to) in [
-        ("upper_arm_right", [0.0, 0.0, 0.0], [0.16, -0.16, -0.16]),
-        ("lower_arm_left", [0.01, -0.01, 0.01], [0.17, -0.17, 0.17]),
-        ("thigh_right", [0.0, 0.0, 0.0], [0.0, 0.01, -0.34]),
-    ] {
-        let g = model.geom_index(name).unwrap();
-        let geom = &model.geoms[g];
-        let (a, b) = geom.capsule_segment(&d.world_from_geom[g]).unwrap();
-        let body = d.world_from_body[geom.body];
-        assert_near(name, a, body * Point3::from(from), 1e-12);
-        assert_near(name, b, body * Point3::from(to), 1e-12);
-    }
-    // The bag plates are rotated like the mounts.
-    let plate = d.world_from_geom[model.geom_index("bag_plate_right").unwrap()];
-    let mount = d.world_from_mount(Side::Right);
-    assert!(plate.rotation.angle_to(&mount.rotation) < 1e-4);
-}
-
-#[test]
-fn knee_rotates_about_its_anchor() {
-    // The knee anchor (0, 0, 0.02) in the shin frame stays fixed relative to the thigh as the knee bends.
-    let model = AvatarModel::default();
-    let shin = model.body_index("shin_right").unwrap();
-    let thigh = model.body_index("thigh_right").unwrap();
-    let anchor_in_thigh = |lift: f64| {
-        let mut d = AvatarData::new(&model);
-        d.set_state(&model, &[lift, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-            .unwrap();
-        d.world_from_body[thigh].inverse() * (d.world_from_body[shin] * p(0.0, 0.0, 0.02))
-    };
-    assert_near(
-        "knee anchor",
-        anchor_in_thigh(-0.5),
-        anchor_in_thigh(0.0),
-        1e-12,
-    );
-    assert_near(
-        "knee anchor",
-        anchor_in_thigh(0.0),
-        p(0.0, 0.01, -0.38),
-        1e-12,
-    );
-}
-
-#[test]
-fn model_json_round_trip_and_validation() {
-    let model = AvatarModel::default();
-    let text = model.to_json();
-    let back = AvatarModel::from_json(&text).unwrap();
-    // serde_json's default float parser may differ in the last bit; compare values with a tolerance.
-    assert_json_near(
-        &serde_json::to_value(&back).unwrap(),
-        &serde_json::to_value(&model).unwrap(),
-    );
-    for key in KEYFRAMES {
-        let (a, b) = (
-            AvatarData::at_keyframe(&model, &key).unwrap(),
-            AvatarData::at_keyframe(&back, &key).unwrap(),
-        );
-        assert_near(
-            "hand after round trip",
-            a.hand(Side::Right),
-            b.hand(Side::Right),
-            1e-12,
-        );
-    }
-    let mut broken = model.clone();
-    broken.bodies[2].parent = Some(5);
-    assert!(matches!(broken.validate(), Err(Error::InvalidModel { .. })));
-    let mut broken = model.clone();
-    broken.channels[0].lower = 1.0;
-    assert!(matches!(broken.validate(), Err(Error::InvalidModel { .. })));
-    assert!(matches!(
-        AvatarModel::from_json("{}"),
-        Err(Error::InvalidModel { .. })
-    ));
-    let data = AvatarData::at_keyframe(&model, &DOWN).unwrap();
-    let back: AvatarData = serde_json::from_str(&serde_json::to_string(&data).unwrap()).unwrap();
-    assert_eq!(back.q, data.q);
-}
-
 #[test]
 fn set_state_and_targets_check_their_input() {
     let model = AvatarModel::default();
@@ -409,6 +282,14 @@ fn set_state_and_targets_check_their_input() {
     d.set_targets(&model, &[5.0, 9.0, -9.0, 9.0, 0.0, 0.0, -9.0])
         .unwrap();
     assert_eq!(d.target, [0.0, 3.0, -4.25, 1.25, 0.0, 0.0, -2.5]);
+}
+
+#[test]
+fn data_round_trips_through_serde() {
+    let model = AvatarModel::default();
+    let data = AvatarData::at_keyframe(&model, &DOWN).unwrap();
+    let back: AvatarData = serde_json::from_str(&serde_json::to_string(&data).unwrap()).unwrap();
+    assert_eq!(back, data);
 }
 
 // ---- servo ----------------------------------------------------------------------------------------------

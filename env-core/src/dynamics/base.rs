@@ -4,7 +4,9 @@ use nalgebra::Vector3;
 
 use crate::math::Motion;
 
-/// Gravity (m/s²) in world coordinates used by default.
+/// Gravity (m/s²) in world coordinates (z up): the project's one gravity value. The world, the expert, the
+/// MJCF export and the Python bindings all derive theirs from it (`scene::avatar::GRAVITY` is the same as a
+/// vector).
 pub const STANDARD_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
 /// The base's motion and gravity, all expressed in base-frame coordinates.

@@ -17,6 +17,7 @@ use std::fmt::Write as _;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 use super::{ArmModel, NQ};
+use crate::dynamics::base::STANDARD_GRAVITY;
 use crate::math::Inertia;
 
 /// Formats a float so that it parses back to the same `f64` (Rust's shortest round-trip form).
@@ -105,7 +106,11 @@ pub fn arm_to_mjcf(model: &ArmModel) -> String {
     let mut out = String::with_capacity(8192);
     let _ = writeln!(out, "<mujoco model=\"{}\">", esc(&model.name));
     out.push_str("  <compiler angle=\"radian\" autolimits=\"true\" inertiafromgeom=\"false\"/>\n");
-    out.push_str("  <option timestep=\"0.002\" integrator=\"Euler\" gravity=\"0 0 -9.81\"/>\n");
+    let _ = writeln!(
+        out,
+        "  <option timestep=\"0.002\" integrator=\"Euler\" gravity=\"{}\"/>",
+        vec3(&Vector3::from(STANDARD_GRAVITY))
+    );
     out.push_str("  <default>\n");
     out.push_str("    <joint type=\"hinge\" axis=\"0 0 1\" armature=\"0\" damping=\"0\" frictionloss=\"0\"/>\n");
     out.push_str(
@@ -231,6 +236,10 @@ mod tests {
         assert_eq!(xml.matches("type=\"capsule\"").count(), 9);
         assert!(xml.contains("<site name=\"tool_center_point\""));
         assert!(!xml.contains("mesh"));
+        assert!(
+            xml.contains("gravity=\"0 0 -9.81\""),
+            "gravity from STANDARD_GRAVITY"
+        );
     }
 
     #[test]

@@ -1,8 +1,6 @@
 //! The SRL world: the avatar, the two arms on its back, the tube, their grasps and the collision world.
 
 pub mod avatar;
-pub mod avatar_kinematics;
-pub mod avatar_servo;
 pub mod collision_world;
 
 pub mod grasp;

@@ -1,7 +1,7 @@
 //! Avatar forward kinematics and the human arm's position IK (hand reach).
 //!
-//! Semantics are MuJoCo's `mj_kinematics` for the seed's tree (FACTS.md §10.1, §10.3): each body is placed in
-//! its parent, then its joints act in declaration order, a hinge rotating about its anchor
+//! Semantics are MuJoCo's `mj_kinematics` for the seed's tree (docs/avatar.md): each body is placed in its
+//! parent, then its joints act in declaration order, a hinge rotating about its anchor
 //! (`T ← T · Trans(p) · Rot(axis, q) · Trans(−p)`), a slide translating along its axis (`T ← T · Trans(q·axis)`).
 //! Coupled joints (the legs) take their value from the seed's joint-equality polynomials.
 //!
@@ -11,8 +11,10 @@
 use nalgebra::{Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
-use super::avatar::{
-    unit_axis, AvatarData, AvatarModel, Channels, JointDrive, JointKind, Side, CH_LIFT,
+use super::data::AvatarData;
+use super::model::{
+    unit_axis, AvatarJoint, AvatarModel, Channels, JointDrive, JointKind, Side, CH_LIFT,
+    NUM_CHANNELS,
 };
 
 /// Computes every pose in `data` from `data.q` (channel positions) and `data.qd`/`data.qdd` (for the torso's
@@ -97,7 +99,7 @@ pub fn hand_position_jacobian(
     side: Side,
     q_arm: [f64; 3],
 ) -> (Point3<f64>, Matrix3<f64>) {
-    let mut channels: Channels = [0.0; super::avatar::NUM_CHANNELS];
+    let mut channels: Channels = [0.0; NUM_CHANNELS];
     channels[CH_LIFT] = lift;
     let arm = side.arm_channels();
     for (k, &c) in arm.iter().enumerate() {
@@ -263,7 +265,7 @@ fn poly(coef: [f64; 3], x: f64) -> f64 {
 }
 
 /// `pose ← pose · J(q)` for one joint (see the module docs).
-fn apply_joint(pose: &mut Isometry3<f64>, joint: &super::avatar::AvatarJoint, q: f64) {
+fn apply_joint(pose: &mut Isometry3<f64>, joint: &AvatarJoint, q: f64) {
     let axis = unit_axis(joint.axis);
     match joint.kind {
         JointKind::Slide => *pose *= Translation3::from(axis.into_inner() * q),

@@ -1,8 +1,8 @@
 //! The avatar's channel servo: a critically damped second-order tracker with velocity and acceleration limits.
 //!
-//! The seed drives the avatar with MuJoCo position actuators (kp 2000, kv 400 on the arms; FACTS.md §10.3)
+//! The seed drives the avatar with MuJoCo position actuators (kp 2000, kv 400 on the arms; docs/avatar.md)
 //! against joint stiffness and damping, i.e. a torque-driven second-order system whose motion depends on
-//! link masses. Here the avatar is kinematic (DESIGN.md §3): each channel `i` follows its reference
+//! link masses. Here the avatar is kinematic (docs/avatar.md): each channel `i` follows its reference
 //! `(r, ṙ, r̈)` (`target`, `target_vel`, `target_acc`; the last two are zero for a set-point) as
 //!
 //! ```text
@@ -20,11 +20,13 @@
 //! deceleration is `ω·v_max/e ≈ 0.37·ω·v_max`, which the default `a_max` exceed. The torso acceleration (the
 //! arm bases' acceleration, which enters the arms' moving-base dynamics) is therefore bounded by the lift's
 //! `a_max` and continuous whenever the target is (the behaviour script feeds minimum-jerk references,
-//! [`super::motion::MinJerk`]); a step target makes it jump by at most `a_max`.
+//! [`MinJerk`](crate::scene::motion::MinJerk)); a step target makes it jump by at most `a_max`.
 
+use super::data::AvatarData;
 #[cfg(doc)]
-use super::avatar::avatar_kinematics;
-use super::avatar::{avatar_frames, avatar_geom_poses, AvatarData, AvatarModel};
+use super::kinematics::avatar_kinematics;
+use super::kinematics::{avatar_frames, avatar_geom_poses};
+use super::model::AvatarModel;
 use crate::error::{Error, Result};
 
 /// Advances every channel of `data` by `dt` seconds along its reference `data.target`, `target_vel`,

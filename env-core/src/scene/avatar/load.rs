@@ -264,6 +264,7 @@ impl AvatarModel {
             "joints",
             spec.joints.iter().map(|j| j.name.as_str()),
         )?;
+        // Nothing refers to geoms, channels or mounts by name; their names need only be unique.
         Names::new("geom", "geoms", spec.geoms.iter().map(|g| g.name.as_str()))?;
         Names::new(
             "channel",

@@ -101,6 +101,19 @@ impl MovingCapsule {
     }
 }
 
+/// How the sweep tests a pair, by what its moving capsule meets. The order is the tested order: the
+/// pairs are sorted by kind (then by slot), so that the keys a list walk reads lie together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[repr(u8)]
+enum PartnerKind {
+    /// A fixed geom other than a half-space: on the moving capsule's fixed-partner neighbour list.
+    Fixed = 0,
+    /// Another moving capsule (arm–arm): on the arm–arm neighbour list.
+    Moving = 1,
+    /// A half-space (the floor): exact at every query, no bounding sphere.
+    HalfSpace = 2,
+}
+
 /// A pair the sweep tests.
 #[derive(Debug, Clone, Copy)]
 struct Tested {
@@ -300,9 +313,9 @@ impl MarginSweep {
         let n = out.moving.len();
         let mut fixed: Vec<Vec<(Vector3<f64>, f64, u32)>> = vec![Vec::new(); n];
         let mut mutual: Vec<Vec<(u32, f64, u32)>> = vec![Vec::new(); n];
-        // Each pair as (kind: 0 fixed partner, 1 arm–arm, 2 half-space; its moving slot; the other
-        // geom; the pair), in tested order: fixed partners slot by slot, then arm–arm, then
-        // half-space pairs, so that the keys a capsule's list walks lie together in memory.
+        // Each pair as (its kind, its moving slot, the other geom, the pair), in tested order: fixed
+        // partners slot by slot, then arm–arm, then half-space pairs, so that the keys a capsule's
+        // list walks lie together in memory.
         let mut classified = Vec::with_capacity(pairs.len());
         for &p in pairs {
             let pair = &model.pairs()[p as usize];
@@ -316,9 +329,11 @@ impl MarginSweep {
                 }
             };
             let kind = if pair.kind == PairKind::HalfSpace {
-                2u8
+                PartnerKind::HalfSpace
+            } else if is_moving(other) {
+                PartnerKind::Moving
             } else {
-                u8::from(is_moving(other))
+                PartnerKind::Fixed
             };
             classified.push((kind, out.slot_of[m], other, p));
         }
@@ -328,7 +343,7 @@ impl MarginSweep {
             let threshold2 = (pair.bound_sum + margin + PRUNE_SLACK).max(0.0).powi(2);
             let t = out.tested.len() as u32;
             match kind {
-                2 => {
+                PartnerKind::HalfSpace => {
                     // The moving geom is a capsule, so the other is the half-space.
                     let WorldGeom::HalfSpace { normal, offset } = data.geom_world[other] else {
                         unreachable!("a half-space pair with a capsule");
@@ -341,7 +356,7 @@ impl MarginSweep {
                     });
                     out.tested.push(Tested::fixed(sm, other, p));
                 }
-                1 => {
+                PartnerKind::Moving => {
                     let so = out.slot_of[other];
                     // Each row belongs to the lower slot and looks at higher ones.
                     let (lo, hi) = (sm.min(so), sm.max(so));
@@ -353,7 +368,7 @@ impl MarginSweep {
                         pair: p,
                     });
                 }
-                _ => {
+                PartnerKind::Fixed => {
                     fixed[sm as usize].push((data.geom_bound_centre[other], threshold2, t));
                     out.tested.push(Tested::fixed(sm, other, p));
                 }

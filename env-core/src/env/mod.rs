@@ -4,6 +4,7 @@
 //! `step` reads like a recipe: validate the action (nothing is applied on error) → set arm commands →
 //! `frame_skip` × (worker script → physics step) → failure checks → observation → reward → info.
 
+pub mod action;
 pub mod batch;
 pub mod config;
 pub mod draw;
@@ -14,6 +15,7 @@ pub mod script;
 pub mod stages;
 pub mod world;
 
+pub use action::{wrap_angle, ACTION_SIZE};
 pub use config::{ControlMode, EnvConfig, Randomization, RewardWeights};
 pub use observation::{ObservationLayout, SubGoals};
 pub use reward::RewardTerms;
@@ -27,9 +29,6 @@ use crate::task::poses::tracing_target;
 use crate::task::Stage;
 
 use script::{RIGHT_HAND_ARC, SECONDARY_GRIPPER_OFFSET};
-
-/// Number of action channels: per arm 7 joints + 1 gripper.
-pub const ACTION_SIZE: usize = 16;
 
 /// Everything `step` reports besides the observation.
 #[derive(Debug, Clone, PartialEq)]
@@ -192,7 +191,7 @@ impl Env {
         let config = &self.config;
         let world = &mut self.world;
         // 1. Commands from the clipped action.
-        apply_action(world, state, config, action);
+        action::apply_action(world, state, config, action);
         // 2. Physics, with the worker's script and the stage machine at physics rate.
         world.contact_in_step = false;
         world.effort_in_step = 0.0;
@@ -327,54 +326,6 @@ impl Env {
         self.refresh_observation();
         Ok(())
     }
-}
-
-/// Sets gripper targets and joint targets / torques from a (validated) action, clipped to [−1, 1].
-fn apply_action(world: &World, state: &mut SimState, config: &EnvConfig, action: &[f32]) {
-    let arm = &world.arm;
-    // The joint targets move no faster than the joints' velocity limits (Kinova's controller does the same).
-    let control_dt = config.dt * config.frame_skip as f64;
-    let max_step: [f64; NQ] = std::array::from_fn(|j| arm.velocity_limit[j] * control_dt);
-    state.joint_target_prev = state.joint_target;
-    state.substep = 0;
-    for a in 0..2 {
-        let ch = &action[8 * a..8 * a + 8];
-        let clip = |x: f32| f64::from(x.clamp(-1.0, 1.0));
-        state.gripper_target[a] = 0.5 * (clip(ch[7]) + 1.0);
-        for j in 0..NQ {
-            let u = clip(ch[j]);
-            match config.control_mode {
-                ControlMode::Torque => state.torque_command[a][j] = u * config.torque_limit[j],
-                ControlMode::JointDelta => {
-                    let step = (u * config.max_joint_delta).clamp(-max_step[j], max_step[j]);
-                    let t = state.joint_target[a][j] + step;
-                    state.joint_target[a][j] = t.clamp(arm.lower[j], arm.upper[j]);
-                }
-                ControlMode::JointPosition => {
-                    let q = state.arms[a].q[j];
-                    let goal = if arm.is_limited(j) {
-                        arm.lower[j] + 0.5 * (u + 1.0) * (arm.upper[j] - arm.lower[j])
-                    } else {
-                        // Continuous joint: the target nearest to the current position.
-                        q + wrap_angle(u * std::f64::consts::PI - q)
-                    };
-                    let from = state.joint_target[a][j];
-                    state.joint_target[a][j] =
-                        from + (goal - from).clamp(-max_step[j], max_step[j]);
-                }
-            }
-        }
-    }
-}
-
-/// Wraps an angle into (−π, π].
-pub fn wrap_angle(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    let mut w = a.rem_euclid(two_pi);
-    if w > std::f64::consts::PI {
-        w -= two_pi;
-    }
-    w
 }
 
 /// The carrying hand in stages 3–8: the left once it holds and the right has let go.

@@ -1,0 +1,248 @@
+//! The action codec (docs/action.md): how the 16 action channels map onto the arms' commands, in both
+//! directions, from one set of constants.
+//!
+//! Per arm 8 channels, main arm first: 7 joint channels, then the gripper channel. Every channel is
+//! clipped to [−1, 1] before it is read. By control mode the joint channels are
+//! - `joint_delta`: a change of the joint target, channel × `max_joint_delta`;
+//! - `joint_position`: an absolute target, affine on the joint range (continuous joints: ±π, taken
+//!   nearest to the joint's current position);
+//! - `torque`: a joint torque, channel × the torque limit.
+//!
+//! In both joint modes the target moves at most the joint's velocity limit × the control period per
+//! step (Kinova's controller does the same), and in `joint_delta` mode it stays in the joint range.
+//! The gripper channel maps [−1, 1] onto the gripper target [0, 1] (open … closed).
+//!
+//! The decoder ([`ActionCodec::decode_arm`]) is what the environment's `step` applies; the encoders
+//! are its inverses, which the expert uses to command what it wants: decoding an encoded command gives
+//! the command back where one step can reach it, and the clipped, rate-limited one otherwise (tested
+//! in `tests/action_codec.rs`).
+
+use std::f64::consts::PI;
+
+use super::config::{ControlMode, EnvConfig};
+use super::world::{SimState, World};
+use crate::model::{ArmModel, NQ};
+
+/// Channels per arm: 7 joints + 1 gripper.
+pub const CHANNELS_PER_ARM: usize = NQ + 1;
+
+/// Index of the gripper channel within an arm's channels.
+pub const GRIPPER_CHANNEL: usize = NQ;
+
+/// Number of action channels: per arm 7 joints + 1 gripper.
+pub const ACTION_SIZE: usize = 2 * CHANNELS_PER_ARM;
+
+/// Wraps an angle into (−π, π].
+pub fn wrap_angle(a: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let mut w = a.rem_euclid(two_pi);
+    if w > PI {
+        w -= two_pi;
+    }
+    w
+}
+
+/// The channels of arm `arm` (0 main, 1 secondary) within a whole action.
+pub fn arm_channels(action: &[f32], arm: usize) -> &[f32] {
+    &action[CHANNELS_PER_ARM * arm..CHANNELS_PER_ARM * (arm + 1)]
+}
+
+/// The channels of arm `arm` (0 main, 1 secondary) within a whole action, to write.
+pub fn arm_channels_mut(action: &mut [f32], arm: usize) -> &mut [f32] {
+    &mut action[CHANNELS_PER_ARM * arm..CHANNELS_PER_ARM * (arm + 1)]
+}
+
+/// What an arm's joint channels command, by control mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointCommand {
+    /// New joint targets of the cascade PID (`joint_delta`, `joint_position`; rad, unwrapped).
+    Target([f64; NQ]),
+    /// Joint torques (`torque`; N·m).
+    Torque([f64; NQ]),
+}
+
+/// What one arm's 8 channels command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmCommand {
+    /// The joints' command.
+    pub joints: JointCommand,
+    /// Gripper target in [0, 1] (0 open, 1 closed).
+    pub gripper_target: f64,
+}
+
+/// The constants of the mapping between channels and commands, for one arm model and configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActionCodec {
+    mode: ControlMode,
+    max_joint_delta: f64,
+    /// Largest joint-target change per step: velocity limit × control period (rad).
+    max_step: [f64; NQ],
+    /// Joint ranges (±∞ for continuous joints).
+    lower: [f64; NQ],
+    upper: [f64; NQ],
+    torque_limit: [f64; NQ],
+}
+
+/// A channel clipped to [−1, 1].
+fn clip(x: f32) -> f64 {
+    f64::from(x.clamp(-1.0, 1.0))
+}
+
+impl ActionCodec {
+    /// The codec of environments built with `config` over arm model `arm`.
+    pub fn new(arm: &ArmModel, config: &EnvConfig) -> Self {
+        let control_dt = config.dt * config.frame_skip as f64;
+        Self {
+            mode: config.control_mode,
+            max_joint_delta: config.max_joint_delta,
+            max_step: std::array::from_fn(|j| arm.velocity_limit[j] * control_dt),
+            lower: arm.lower,
+            upper: arm.upper,
+            torque_limit: config.torque_limit,
+        }
+    }
+
+    /// The control mode the joint channels are read in.
+    pub fn mode(&self) -> ControlMode {
+        self.mode
+    }
+
+    /// Torque limits (N·m): a torque channel of ±1 commands these.
+    pub fn torque_limit(&self) -> &[f64; NQ] {
+        &self.torque_limit
+    }
+
+    /// Largest change of a joint target in one step (rad): the velocity limit × the control period.
+    pub fn max_step(&self) -> &[f64; NQ] {
+        &self.max_step
+    }
+
+    fn is_limited(&self, j: usize) -> bool {
+        self.lower[j].is_finite()
+    }
+
+    /// Decodes one arm's channels (see [`arm_channels`]; at least [`CHANNELS_PER_ARM`], finite) given
+    /// its joint positions `q` and its current joint targets.
+    pub fn decode_arm(
+        &self,
+        channels: &[f32],
+        q: &[f64; NQ],
+        joint_target: &[f64; NQ],
+    ) -> ArmCommand {
+        let joints = match self.mode {
+            ControlMode::Torque => JointCommand::Torque(self.decode_torque(channels)),
+            ControlMode::JointDelta => {
+                JointCommand::Target(self.decode_joint_delta(channels, joint_target))
+            }
+            ControlMode::JointPosition => {
+                JointCommand::Target(self.decode_joint_position(channels, q, joint_target))
+            }
+        };
+        ArmCommand {
+            joints,
+            gripper_target: Self::decode_gripper(channels[GRIPPER_CHANNEL]),
+        }
+    }
+
+    /// The gripper target (in [0, 1]) of a gripper channel.
+    pub fn decode_gripper(channel: f32) -> f64 {
+        0.5 * (clip(channel) + 1.0)
+    }
+
+    /// The gripper channel that commands gripper target `target` (0 open, 1 closed).
+    pub fn encode_gripper(target: f64) -> f32 {
+        (2.0 * target - 1.0) as f32
+    }
+
+    /// `joint_delta` mode: the new joint targets, `joint_target` moved by channel × `max_joint_delta`,
+    /// at most the velocity-limited step, and kept in the joint ranges.
+    pub fn decode_joint_delta(&self, channels: &[f32], joint_target: &[f64; NQ]) -> [f64; NQ] {
+        std::array::from_fn(|j| {
+            let u = clip(channels[j]);
+            let step = (u * self.max_joint_delta).clamp(-self.max_step[j], self.max_step[j]);
+            let t = joint_target[j] + step;
+            t.clamp(self.lower[j], self.upper[j])
+        })
+    }
+
+    /// `joint_delta` mode: the joint channels (into `out[..7]`) that move the joint targets from
+    /// `joint_target` toward `target` (as far as one step goes).
+    pub fn encode_joint_delta(
+        &self,
+        target: &[f64; NQ],
+        joint_target: &[f64; NQ],
+        out: &mut [f32],
+    ) {
+        for j in 0..NQ {
+            out[j] = ((target[j] - joint_target[j]) / self.max_joint_delta).clamp(-1.0, 1.0) as f32;
+        }
+    }
+
+    /// `joint_position` mode: the new joint targets, the channels' absolute targets approached from
+    /// `joint_target` by at most the velocity-limited step. A continuous joint's channel × π names an
+    /// angle; its target is that angle's turn nearest to the joint's position `q`.
+    pub fn decode_joint_position(
+        &self,
+        channels: &[f32],
+        q: &[f64; NQ],
+        joint_target: &[f64; NQ],
+    ) -> [f64; NQ] {
+        std::array::from_fn(|j| {
+            let u = clip(channels[j]);
+            let goal = if self.is_limited(j) {
+                self.lower[j] + 0.5 * (u + 1.0) * (self.upper[j] - self.lower[j])
+            } else {
+                // Continuous joint: the target nearest to the current position.
+                q[j] + wrap_angle(u * PI - q[j])
+            };
+            let from = joint_target[j];
+            from + (goal - from).clamp(-self.max_step[j], self.max_step[j])
+        })
+    }
+
+    /// `joint_position` mode: the joint channels (into `out[..7]`) naming absolute targets `target`
+    /// (outside a joint's range: beyond ±1, which the decoder clips to the range).
+    pub fn encode_joint_position(&self, target: &[f64; NQ], out: &mut [f32]) {
+        for j in 0..NQ {
+            let t = target[j];
+            out[j] = if self.is_limited(j) {
+                (2.0 * (t - self.lower[j]) / (self.upper[j] - self.lower[j]) - 1.0) as f32
+            } else {
+                (wrap_angle(t) / PI) as f32
+            };
+        }
+    }
+
+    /// `torque` mode: the joint torques, channel × torque limit.
+    pub fn decode_torque(&self, channels: &[f32]) -> [f64; NQ] {
+        std::array::from_fn(|j| clip(channels[j]) * self.torque_limit[j])
+    }
+
+    /// `torque` mode: the joint channels (into `out[..7]`) commanding `torque`, clipped to the
+    /// torque limits.
+    pub fn encode_torque(&self, torque: &[f64; NQ], out: &mut [f32]) {
+        for j in 0..NQ {
+            out[j] = (torque[j] / self.torque_limit[j]).clamp(-1.0, 1.0) as f32;
+        }
+    }
+}
+
+/// Sets gripper targets and joint targets / torques from a (validated: [`ACTION_SIZE`] finite
+/// channels) action, and starts the step's joint-target ramp from the previous targets.
+pub fn apply_action(world: &World, state: &mut SimState, config: &EnvConfig, action: &[f32]) {
+    let codec = ActionCodec::new(&world.arm, config);
+    state.joint_target_prev = state.joint_target;
+    state.substep = 0;
+    for a in 0..2 {
+        let command = codec.decode_arm(
+            arm_channels(action, a),
+            &state.arms[a].q,
+            &state.joint_target[a],
+        );
+        state.gripper_target[a] = command.gripper_target;
+        match command.joints {
+            JointCommand::Target(t) => state.joint_target[a] = t,
+            JointCommand::Torque(t) => state.torque_command[a] = t,
+        }
+    }
+}

@@ -1,0 +1,66 @@
+//! The expert's joint and gripper targets turned into the action, by the inverse of the environment's
+//! action mapping ([`ActionCodec`](crate::env::action::ActionCodec)). In the joint modes the targets
+//! are encoded directly; in torque mode the expert runs the study's cascade PID on them itself, with
+//! the RNEA feed-forward of gravity and of the lift's motion, and encodes its torques.
+
+use nalgebra::Vector3;
+
+use crate::control::cascade_pid;
+use crate::dynamics::{rnea, BaseMotion};
+use crate::env::action::{arm_channels_mut, ActionCodec, GRIPPER_CHANNEL};
+use crate::env::config::ControlMode;
+use crate::model::NQ;
+use crate::scene::avatar::GRAVITY;
+
+use super::observed::Observed;
+use super::policy::{unwrap_to, Expert};
+
+impl Expert {
+    /// Writes the 16 action channels that command the current targets, given observation `o`.
+    pub(super) fn compose(&mut self, o: &Observed, action: &mut [f32]) {
+        let lift_acc = (o.channel_velocities[0] - self.prev_lift_velocity) / self.control_dt;
+        for a in 0..2 {
+            let ch = arm_channels_mut(action, a);
+            ch[GRIPPER_CHANNEL] = ActionCodec::encode_gripper(self.gripper[a]);
+            match self.codec.mode() {
+                ControlMode::JointDelta => {
+                    self.codec
+                        .encode_joint_delta(&self.targets[a], &o.joint_target[a], ch);
+                }
+                ControlMode::JointPosition => {
+                    self.codec.encode_joint_position(&self.targets[a], ch);
+                }
+                ControlMode::Torque => {
+                    let q = unwrap_to(&self.targets[a], &o.q[a], |j| self.scene.arm.is_limited(j));
+                    let r = self.scene.world_from_base(a).rotation.inverse();
+                    let base = BaseMotion {
+                        linear_velocity: r * Vector3::new(0.0, 0.0, o.channel_velocities[0]),
+                        linear_acceleration: r * Vector3::new(0.0, 0.0, lift_acc),
+                        ..BaseMotion::fixed(r * GRAVITY)
+                    };
+                    let ff = *rnea(
+                        &self.scene.arm,
+                        &mut self.arm_data,
+                        &q,
+                        &o.qd[a],
+                        &[0.0; NQ],
+                        &base,
+                    );
+                    let mut tau = [0.0; NQ];
+                    let _ = cascade_pid(
+                        &self.pid_gains,
+                        &mut self.pid[a],
+                        &self.targets[a],
+                        None,
+                        &q,
+                        self.control_dt,
+                        Some(&ff),
+                        self.codec.torque_limit(),
+                        &mut tau,
+                    );
+                    self.codec.encode_torque(&tau, ch);
+                }
+            }
+        }
+    }
+}

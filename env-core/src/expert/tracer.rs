@@ -1,0 +1,131 @@
+//! The hand tracer (docs/expert.md): while the worker carries the tube, the main gripper follows the
+//! carrying hand's lead point at the grasps' offset along the tube, its orientation turning with the
+//! tube's raise; the orientation schedule advances only as fast as the arm can follow smoothly.
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+use crate::ik::{solve_ik, IkOptions};
+use crate::model::NQ;
+use crate::task::poses::grasp_orientation;
+use crate::task::Stage;
+
+use super::approach::min_jerk;
+use super::observed::Observed;
+use super::policy::{unwrap_to, Expert};
+use super::redundancy::null_space_limit_step;
+
+impl Expert {
+    /// The grasp orientation actually used by the main gripper (snapped to the grasp pose or its flip).
+    fn main_grasp_rotation(&mut self, o: &Observed, s_now: f64) -> UnitQuaternion<f64> {
+        if let Some(r) = self.grasp_rot[0] {
+            return r;
+        }
+        let undo =
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -std::f64::consts::PI * s_now);
+        let r = undo * o.tool_rot[0];
+        let g = grasp_orientation();
+        let flip = g * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI);
+        let pick = if r.angle_to(&g) <= r.angle_to(&flip) {
+            g
+        } else {
+            flip
+        };
+        self.grasp_rot[0] = Some(pick);
+        pick
+    }
+
+    /// One control step of the hand tracer: the main arm's joint targets that put its gripper on the
+    /// carrying hand's path (led by the look-ahead), its orientation following the raise schedule.
+    pub(super) fn trace(&mut self, o: &Observed) {
+        // The carrying hand: the left once it holds and the right has let go.
+        let hand = if o.holds[1] && !o.holds[0] { 1 } else { 0 };
+        if !o.holds[hand] {
+            return; // nobody to trace (install stage): hold
+        }
+        let offset = o.arcs[hand] - o.arcs[2];
+        let lead = o.hand[hand] + o.hand_vel[hand] * self.options.lookahead;
+        let point = Point3::new(lead.x - offset, lead.y, lead.z);
+        let s_goal = match o.stage {
+            Stage::Stand => 0.0,
+            Stage::Raise => min_jerk(o.progress),
+            _ => 1.0,
+        };
+        let base_rot = self.main_grasp_rotation(o, s_goal);
+        let _ = self.scene.set_avatar(&o.channels);
+        // Redundancy (optional): first slide along the self-motion manifold into the joints'
+        // comfortable band, then solve the new tracing point from there.
+        let seed = if self.options.null_space_step > 0.0 {
+            null_space_limit_step(
+                &self.scene.arm,
+                &mut self.arm_data,
+                &self.targets[0],
+                self.options.null_space_step,
+            )
+        } else {
+            self.targets[0]
+        };
+        // Position first: the orientation schedule advances only as far as the arm can follow
+        // smoothly (no joint jumping more than `max_joint_jump` in one control step); where it cannot,
+        // the orientation waits and catches up later.
+        let s_prev = self.trace_s.unwrap_or(s_goal);
+        let step = 0.5 * (s_goal - s_prev);
+        let mut best: Option<([f64; NQ], f64, f64)> = None;
+        for s in [
+            s_goal,
+            s_prev + step,
+            s_prev + 0.5 * step,
+            s_prev,
+            s_prev - 0.03,
+            s_prev + 0.03,
+        ] {
+            let rot = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI * s)
+                * base_rot;
+            let Some(q) = self.ik_world(0, &point, &rot, &seed, 0) else {
+                continue;
+            };
+            let jump = (0..NQ).map(|j| (q[j] - seed[j]).abs()).fold(0.0, f64::max);
+            let cost = (jump - self.options.max_joint_jump).max(0.0) * 100.0 + (s - s_goal).abs();
+            if best.is_none_or(|b| cost < b.2) {
+                best = Some((q, s, cost));
+            }
+            if jump <= self.options.max_joint_jump {
+                break;
+            }
+        }
+        match best {
+            Some((q, s, cost)) if cost < 1.0 => {
+                self.targets[0] = q;
+                self.trace_s = Some(s);
+            }
+            _ => {
+                // No orientation of the schedule is reachable smoothly: keep the gripper on the hand's
+                // path with position-only IK (the grasp is a point attachment), orientation free.
+                let base = self.scene.world_from_base(0);
+                let target = base.inverse()
+                    * Isometry3::from_parts(
+                        Translation3::from(point.coords),
+                        UnitQuaternion::identity(),
+                    );
+                let options = IkOptions {
+                    max_restarts: 0,
+                    position_only: true,
+                    ..IkOptions::default()
+                };
+                let r = solve_ik(
+                    &self.scene.arm,
+                    &mut self.ik,
+                    &target,
+                    &seed,
+                    &options,
+                    &mut self.rng,
+                );
+                if r.success {
+                    self.targets[0] = unwrap_to(&seed, &r.q, |j| self.scene.arm.is_limited(j));
+                } else if let Some((q, s, _)) = best {
+                    self.targets[0] = q;
+                    self.trace_s = Some(s);
+                }
+            }
+        }
+    }
+}

@@ -4,7 +4,7 @@
 //! Prints a table of per-solve times (median, p90, max), success and iterations for a cold start (from
 //! `GEN3_HOME`) and a warm start (from the true configuration perturbed by ±0.05 rad per joint), then
 //! runs the criterion benchmarks `gen3/ik_cold` and `gen3/ik_warm`.
-//! Goal (DESIGN.md §6): ≥ 99.5 % success, median ≤ 50 µs (IKPY here: 6–10 ms).
+//! Goal (docs/expert.md#targets): ≥ 99.5 % success, median ≤ 50 µs (IKPY here: 6–10 ms).
 
 use criterion::{BatchSize, Criterion};
 use env_core::dynamics::{forward_kinematics, ArmData};

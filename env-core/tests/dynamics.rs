@@ -161,7 +161,7 @@ fn jacobian_matches_finite_differences() {
 
 #[test]
 fn forward_kinematics_matches_urdf_reference_points() {
-    // FACTS.md §9: the tip 0.22 m along the bracelet's −z, in base_link, computed from Kinova's URDF.
+    // The tip 0.22 m along the bracelet's −z, in base_link, computed from Kinova's URDF (docs/gen3.md).
     let model = ArmModel::gen3();
     let mut data = ArmData::new(&model);
     let cases = [
@@ -204,7 +204,7 @@ fn forward_kinematics_matches_urdf_reference_points() {
 
 #[test]
 fn bracelet_merged_with_gripper_base_as_the_seed() {
-    // FACTS.md §6: the seed's merged bracelet inertial.
+    // The seed's merged bracelet inertial (docs/gen3.md#bracelet--gen3-lite-gripper-base).
     let model = ArmModel::gen3();
     let b = &model.link_inertia[NQ - 1];
     assert!((b.mass - 0.6401).abs() < 1e-12);

@@ -32,15 +32,7 @@ pub const GRIPPER_CHANNEL: usize = NQ;
 /// Number of action channels: per arm 7 joints + 1 gripper.
 pub const ACTION_SIZE: usize = 2 * CHANNELS_PER_ARM;
 
-/// Wraps an angle into (−π, π].
-pub fn wrap_angle(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    let mut w = a.rem_euclid(two_pi);
-    if w > PI {
-        w -= two_pi;
-    }
-    w
-}
+pub use crate::math::wrap_angle;
 
 /// The channels of arm `arm` (0 main, 1 secondary) within a whole action.
 pub fn arm_channels(action: &[f32], arm: usize) -> &[f32] {

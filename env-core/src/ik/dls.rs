@@ -19,6 +19,7 @@ use nalgebra::{Isometry3, Matrix6, SMatrix, SVector, UnitQuaternion, Vector3, Ve
 use rand::Rng;
 
 use crate::dynamics::{forward_kinematics, tool_jacobian, ArmData};
+use crate::math::wrap_angle;
 use crate::model::{ArmModel, NQ};
 
 use super::options::{IkOptions, IkResult};
@@ -86,17 +87,6 @@ fn pose_error(target: &Isometry3<f64>, current: &Isometry3<f64>) -> PoseError {
         rotation,
         position_norm: position.norm(),
         rotation_norm: rotation.norm(),
-    }
-}
-
-/// Wraps an angle into (−π, π].
-fn wrap_angle(a: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    let r = a.rem_euclid(TAU);
-    if r > PI {
-        r - TAU
-    } else {
-        r
     }
 }
 

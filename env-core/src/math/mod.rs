@@ -7,4 +7,4 @@ pub mod trig;
 
 pub use rotation::{rot_x, rot_z, rpy_to_matrix, skew};
 pub use spatial::{ArticulatedInertia, Force, Inertia, Motion, Transform};
-pub use trig::sin_cos;
+pub use trig::{sin_cos, wrap_angle};

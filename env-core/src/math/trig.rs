@@ -67,6 +67,17 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+/// Wraps an angle into (−π, π] (the one wrapping rule of the crate: IK, the action codec, the expert).
+pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let w = a.rem_euclid(TAU);
+    if w > PI {
+        w - TAU
+    } else {
+        w
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

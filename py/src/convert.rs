@@ -5,7 +5,7 @@ use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLikeDyn};
 use pyo3::prelude::*;
 
-use crate::errors;
+use crate::errors::{self, IntoPyResult};
 
 /// Any array-like accepted as float64 input (lists, tuples, arrays of any numeric dtype).
 type ArrayIn<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
@@ -31,7 +31,7 @@ pub fn vector<const N: usize>(
     for (o, v) in out.iter_mut().zip(view.iter()) {
         *o = *v;
     }
-    env_core::error::check_finite(name, &out, N).map_err(|e| errors::to_py(py, e))?;
+    env_core::error::check_finite(name, &out, N).py_err(py)?;
     Ok(out)
 }
 
@@ -57,7 +57,7 @@ pub fn matrix<const R: usize, const C: usize>(
         out[k / C][k % C] = *v;
         flat.push(*v);
     }
-    env_core::error::check_finite(name, &flat, R * C).map_err(|e| errors::to_py(py, e))?;
+    env_core::error::check_finite(name, &flat, R * C).py_err(py)?;
     Ok(out)
 }
 

@@ -1,101 +1,20 @@
 //! `srl_gym._core.Env`: one SRL environment (binds `env_core::env::Env`).
 //!
-//! Every method: extract and check the arguments → release the GIL → run env-core → convert. The
-//! Gymnasium wrapper (`srl_gym.envs`) builds on this class; use that unless you need the raw core.
+//! Every method: extract and check the arguments → run env-core with the GIL released
+//! ([`Shared`]) → convert. The Gymnasium wrapper (`srl_gym.envs`) builds on this class; use that
+//! unless you need the raw core. Sizes, layout and configuration come from the base class
+//! [`EnvSpec`].
 
-use std::sync::{Mutex, PoisonError};
-
-use env_core::env::{EnvConfig, ObservationLayout, ResetOptions, SimState, StepInfo, ACTION_SIZE};
-use env_core::task::TaskVariant;
-use env_core::Error;
-use numpy::{
-    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayLikeDyn, PyArrayMethods,
-};
-use pyo3::intern;
+use env_core::env::{ResetOptions, SimState, ACTION_SIZE};
+use numpy::{AllowTypeChange, PyArray1, PyArray3, PyArrayLikeDyn};
 use pyo3::prelude::*;
-use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyString, PyTuple};
+use pyo3::types::{PyDict, PyTuple};
 
-use crate::errors;
+use crate::errors::{self, IntoPyResult};
+use crate::info::info_dict;
 use crate::render::{CameraSpec, Frames};
-
-/// Builds a validated configuration from a task name and a JSON object of overrides.
-pub fn config_from(py: Python<'_>, task: &str, overrides_json: &str) -> PyResult<EnvConfig> {
-    let variant = TaskVariant::parse(task).ok_or_else(|| {
-        errors::to_py(
-            py,
-            Error::InvalidOption {
-                name: "task".into(),
-                value: format!("{task:?}"),
-                allowed: "\"assembly\", \"reach\", \"trace\", \"secure\"".into(),
-            },
-        )
-    })?;
-    let text = if overrides_json.trim().is_empty() {
-        "{}"
-    } else {
-        overrides_json
-    };
-    EnvConfig::from_overrides(variant, text).map_err(|e| errors::to_py(py, e))
-}
-
-/// `{name: (start, stop)}` of the observation layout.
-pub fn layout_dict<'py>(
-    py: Python<'py>,
-    layout: &ObservationLayout,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for f in &layout.fields {
-        d.set_item(&f.name, (f.start, f.start + f.len))?;
-    }
-    Ok(d)
-}
-
-/// `{name: doc}` of the observation layout.
-pub fn docs_dict<'py>(py: Python<'py>, layout: &ObservationLayout) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for f in &layout.fields {
-        d.set_item(&f.name, f.doc)?;
-    }
-    Ok(d)
-}
-
-/// The step's info as the dict documented in `srl_gym.envs` (`tracking_error_yz`, `failure` and
-/// `error` only when defined).
-pub fn info_dict<'py>(py: Python<'py>, info: &StepInfo) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item(intern!(py, "stage"), info.stage.number())?;
-    d.set_item(intern!(py, "stage_name"), info.stage.name())?;
-    d.set_item(intern!(py, "is_success"), info.is_success)?;
-    d.set_item(intern!(py, "cost"), info.cost)?;
-    d.set_item(intern!(py, "min_human_distance"), info.min_human_distance)?;
-    // Only where defined (stages 3–6, main gripper holding): NaN would break `info` equality checks.
-    if info.tracking_error_yz.is_finite() {
-        d.set_item(intern!(py, "tracking_error_yz"), info.tracking_error_yz)?;
-    }
-    d.set_item(
-        intern!(py, "grasp_forces"),
-        numpy::ndarray::Array2::from_shape_fn((4, 3), |(h, k)| info.grasp_forces[h][k])
-            .into_pyarray(py),
-    )?;
-    // The term names as interned keys, built once per process from `RewardTerms::NAMES`.
-    static TERM_KEYS: PyOnceLock<[Py<PyString>; 8]> = PyOnceLock::new();
-    let keys = TERM_KEYS.get_or_init(py, || {
-        env_core::env::RewardTerms::NAMES.map(|n| PyString::intern(py, n).unbind())
-    });
-    let terms = PyDict::new(py);
-    for (key, value) in keys.iter().zip(info.reward_terms.values()) {
-        terms.set_item(key.bind(py), value)?;
-    }
-    d.set_item(intern!(py, "reward_terms"), terms)?;
-    if let Some(f) = &info.failure {
-        d.set_item(intern!(py, "failure"), f)?;
-    }
-    if let Some(e) = &info.error {
-        d.set_item(intern!(py, "error"), e)?;
-    }
-    Ok(d)
-}
+use crate::shared::Shared;
+use crate::spec::{config_from, EnvSpec};
 
 /// The episode's running measures as a dict.
 pub fn metrics_dict<'py>(py: Python<'py>, state: &SimState) -> PyResult<Bound<'py, PyDict>> {
@@ -161,45 +80,28 @@ struct Inner {
 /// `task` is `"assembly"`, `"reach"`, `"trace"` or `"secure"`; `overrides_json` a JSON object of
 /// `EnvConfig` fields (nested objects merge; unknown fields raise `InvalidOptionError` listing the
 /// allowed ones). Observations are float32, rewards and info values float64.
-#[pyclass(module = "srl_gym._core", name = "Env", frozen)]
+#[pyclass(module = "srl_gym._core", name = "Env", extends = EnvSpec, frozen)]
 pub struct Env {
-    inner: Mutex<Inner>,
-    layout: ObservationLayout,
-    config_json: String,
-}
-
-impl Env {
-    fn run<T, F>(&self, py: Python<'_>, f: F) -> PyResult<T>
-    where
-        F: FnOnce(&mut Inner) -> T + Send,
-        T: Send,
-    {
-        let inner = &self.inner;
-        errors::detach_guarded(py, move || {
-            let mut inner = inner.lock().unwrap_or_else(PoisonError::into_inner);
-            f(&mut inner)
-        })
-    }
+    inner: Shared<Inner>,
+    obs_size: usize,
 }
 
 #[pymethods]
 impl Env {
     #[new]
     #[pyo3(signature = (task, overrides_json = "{}"))]
-    fn new(py: Python<'_>, task: &str, overrides_json: &str) -> PyResult<Self> {
+    fn new(py: Python<'_>, task: &str, overrides_json: &str) -> PyResult<PyClassInitializer<Self>> {
         let config = config_from(py, task, overrides_json)?;
-        let config_json = config.to_json();
-        let env = errors::detach_guarded(py, move || env_core::env::Env::new(config))?
-            .map_err(|e| errors::to_py(py, e))?;
-        let layout = env.layout().clone();
-        Ok(Self {
-            inner: Mutex::new(Inner {
-                env,
-                frames: Frames::default(),
-            }),
-            layout,
-            config_json,
-        })
+        let spec_config = config.clone();
+        let env =
+            errors::detach_guarded(py, move || env_core::env::Env::new(config))?.py_err(py)?;
+        let spec = EnvSpec::new(env.layout().clone(), &spec_config);
+        let obs_size = env.layout().size;
+        let inner = Shared::new(Inner {
+            env,
+            frames: Frames::default(),
+        });
+        Ok(PyClassInitializer::from(spec).add_subclass(Self { inner, obs_size }))
     }
 
     /// Starts an episode from `seed` (and at `stage`, 1..8, if given); returns the observation.
@@ -210,12 +112,17 @@ impl Env {
         seed: u64,
         stage: Option<usize>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let obs = self
-            .run(py, move |s| {
-                s.env.reset(seed, reset_options(stage)).map(<[f32]>::to_vec)
-            })?
-            .map_err(|e| errors::to_py(py, e))?;
+        let obs = self.inner.try_run(py, move |s| {
+            s.env.reset(seed, reset_options(stage)).map(<[f32]>::to_vec)
+        })?;
         Ok(PyArray1::from_vec(py, obs))
+    }
+
+    /// The info of the last `reset` or `step` (`None` before the first reset): the same keys at
+    /// reset as at every step (`srl_gym._core.INFO_FIELDS`).
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let info = self.inner.run(py, |s| s.env.info().cloned())?;
+        info.map(|i| info_dict(py, &i)).transpose()
     }
 
     /// One environment step: `(obs, reward, terminated, truncated, info)`.
@@ -228,13 +135,11 @@ impl Env {
         action: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let action = action_from(py, action)?;
-        let (result, obs) = self
-            .run(py, move |s| {
-                s.env
-                    .step(&action)
-                    .map(|r| (r, s.env.observation().to_vec()))
-            })?
-            .map_err(|e| errors::to_py(py, e))?;
+        let (result, obs) = self.inner.try_run(py, move |s| {
+            s.env
+                .step(&action)
+                .map(|r| (r, s.env.observation().to_vec()))
+        })?;
         let info = info_dict(py, &result.info)?;
         (
             PyArray1::from_vec(py, obs),
@@ -248,63 +153,31 @@ impl Env {
 
     /// The current observation (a copy).
     fn observation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let obs = self.run(py, |s| s.env.observation().to_vec())?;
+        let obs = self.inner.run(py, |s| s.env.observation().to_vec())?;
         Ok(PyArray1::from_vec(py, obs))
-    }
-
-    /// Length of the observation vector.
-    #[getter]
-    fn obs_size(&self) -> usize {
-        self.layout.size
-    }
-
-    /// Number of action channels (16).
-    #[getter]
-    fn action_size(&self) -> usize {
-        ACTION_SIZE
-    }
-
-    /// `{field name: (start, stop)}`: slices of the observation vector.
-    #[getter]
-    fn observation_layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        layout_dict(py, &self.layout)
-    }
-
-    /// `{field name: description with units}`.
-    #[getter]
-    fn observation_docs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        docs_dict(py, &self.layout)
-    }
-
-    /// The complete configuration as JSON (every field, defaults included).
-    #[getter]
-    fn config_json(&self) -> &str {
-        &self.config_json
     }
 
     /// Whether the episode has ended (or was never started): `step` would raise.
     #[getter]
     fn done(&self, py: Python<'_>) -> PyResult<bool> {
-        self.run(py, |s| s.env.is_done())
+        self.inner.run(py, |s| s.env.is_done())
     }
 
     /// The episode's running measures (`None` before the first reset).
     #[getter]
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let state = self.run(py, |s| s.env.state().cloned())?;
+        let state = self.inner.run(py, |s| s.env.state().cloned())?;
         state.map(|st| metrics_dict(py, &st)).transpose()
     }
 
     /// The whole simulation state as JSON.
     fn get_state(&self, py: Python<'_>) -> PyResult<String> {
-        self.run(py, |s| s.env.get_state())?
-            .map_err(|e| errors::to_py(py, e))
+        self.inner.try_run(py, |s| s.env.get_state())
     }
 
     /// Restores a state from `get_state` (the episode continues bit-identically).
     fn set_state(&self, py: Python<'_>, state: &str) -> PyResult<()> {
-        self.run(py, |s| s.env.set_state(state))?
-            .map_err(|e| errors::to_py(py, e))
+        self.inner.try_run(py, |s| s.env.set_state(state))
     }
 
     /// An RGB frame `(height, width, 3)` uint8 from the software renderer.
@@ -321,22 +194,12 @@ impl Env {
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let spec = CameraSpec::from_py(py, camera, width, height)?;
         let rgb = self
-            .run(py, move |s| s.frames.render(&s.env, &spec))?
-            .map_err(|e| errors::to_py(py, e))?;
+            .inner
+            .try_run(py, move |s| s.frames.render(&s.env, &spec))?;
         crate::render::frame_array(py, rgb, width, height)
     }
 
     fn __repr__(&self) -> String {
-        format!("<srl_gym._core.Env obs_size={}>", self.layout.size)
+        format!("<srl_gym._core.Env obs_size={}>", self.obs_size)
     }
-}
-
-/// `(N, obs)` float32 array from rows (helper for batch observation copies).
-pub fn rows<'py>(
-    py: Python<'py>,
-    flat: Vec<f32>,
-    n: usize,
-    width: usize,
-) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    PyArray1::from_vec(py, flat).reshape([n, width])
 }

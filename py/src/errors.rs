@@ -239,10 +239,35 @@ where
 }
 
 /// A preallocated output buffer that cannot be written (borrowed elsewhere, or made non-contiguous).
-pub fn busy(py: Python<'_>, name: &str, cause: impl std::fmt::Display) -> PyErr {
+fn busy(py: Python<'_>, name: &str, cause: impl std::fmt::Display) -> PyErr {
     raise(
         py,
         |c| &c.invalid_call,
         format!("cannot write the {name}: {cause} (is a view of it still being written?)"),
     )
+}
+
+/// `result.py_err(py)?`: an env-core result as a Python one (the error through [`to_py`]).
+pub trait IntoPyResult<T> {
+    /// The value, or the env-core error as the matching Python exception.
+    fn py_err(self, py: Python<'_>) -> PyResult<T>;
+}
+
+impl<T> IntoPyResult<T> for Result<T, Error> {
+    fn py_err(self, py: Python<'_>) -> PyResult<T> {
+        self.map_err(|e| to_py(py, e))
+    }
+}
+
+/// `array.try_readwrite().or_busy(py, "obs buffer")?`: a failed borrow of a preallocated output
+/// buffer as `InvalidCallError` naming the buffer.
+pub trait OrBusy<T> {
+    /// The value, or `InvalidCallError` "cannot write the `name`: cause".
+    fn or_busy(self, py: Python<'_>, name: &str) -> PyResult<T>;
+}
+
+impl<T, E: std::fmt::Display> OrBusy<T> for Result<T, E> {
+    fn or_busy(self, py: Python<'_>, name: &str) -> PyResult<T> {
+        self.map_err(|e| busy(py, name, e))
+    }
 }

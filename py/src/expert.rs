@@ -1,52 +1,36 @@
 //! `srl_gym._core.Expert` and the planning functions: binds `env_core::expert` (the closed-loop
 //! trajectory-based expert, dual-arm planning queries and the planner benchmark).
 
-use std::sync::{Mutex, PoisonError};
-
-use env_core::env::EnvConfig;
+use env_core::env::{EnvConfig, ACTION_SIZE};
 use env_core::expert::benchmark::{
-    benchmark_query, obstacles_from_json, plan_dual_arm, query_scene, AvatarPose, DualArmPlan,
+    obstacles_from_json, plan_dual_arm, planner_benchmark as run_benchmark, query_scene,
+    AvatarPose, DualArmPlan,
 };
 use env_core::expert::{Expert as CoreExpert, ExpertOptions};
 use env_core::planning::{Method, PlannerOptions};
-use env_core::task::TaskVariant;
 use env_core::Error;
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::errors;
+use crate::errors::{self, IntoPyResult};
+use crate::shared::Shared;
+use crate::spec::task_variant;
 
-fn task(py: Python<'_>, name: &str) -> PyResult<TaskVariant> {
-    TaskVariant::parse(name).ok_or_else(|| {
-        errors::to_py(
-            py,
-            Error::InvalidOption {
-                name: "task".into(),
-                value: format!("{name:?}"),
-                allowed: "\"assembly\", \"reach\", \"trace\", \"secure\"".into(),
-            },
-        )
-    })
+/// The planner named `name` (`InvalidOptionError` listing the allowed names otherwise).
+fn method(py: Python<'_>, name: &str) -> PyResult<Method> {
+    name.parse::<Method>().py_err(py)
 }
 
-fn method(py: Python<'_>, name: &str) -> PyResult<Method> {
-    name.parse::<Method>().map_err(|_| {
-        errors::to_py(
-            py,
-            Error::InvalidOption {
-                name: "method".into(),
-                value: format!("{name:?}"),
-                allowed: "\"gd_rrt_connect\", \"rrt_connect\", \"hybrid_rrt\"".into(),
-            },
-        )
-    })
+/// The worker posture named `name` (`InvalidOptionError` listing the allowed names otherwise).
+fn avatar(py: Python<'_>, name: &str) -> PyResult<AvatarPose> {
+    name.parse::<AvatarPose>().py_err(py)
 }
 
 /// The trajectory-based expert for one environment (acts on observations only).
 #[pyclass(module = "srl_gym._core", name = "Expert", frozen)]
 pub struct Expert {
-    inner: Mutex<CoreExpert>,
+    inner: Shared<CoreExpert>,
 }
 
 #[pymethods]
@@ -61,28 +45,23 @@ impl Expert {
         seed: u64,
         method_name: &str,
     ) -> PyResult<Self> {
-        let variant = task(py, task_name)?;
+        let variant = task_variant(py, task_name)?;
         let method = method(py, method_name)?;
-        let config =
-            EnvConfig::from_overrides(variant, overrides_json).map_err(|e| errors::to_py(py, e))?;
+        let config = EnvConfig::from_overrides(variant, overrides_json).py_err(py)?;
         let options = ExpertOptions {
             seed,
             method,
             ..ExpertOptions::default()
         };
-        let inner = errors::detach_guarded(py, || CoreExpert::new(&config, options))?
-            .map_err(|e| errors::to_py(py, e))?;
+        let inner = errors::detach_guarded(py, || CoreExpert::new(&config, options))?.py_err(py)?;
         Ok(Self {
-            inner: Mutex::new(inner),
+            inner: Shared::new(inner),
         })
     }
 
     /// Forgets the episode (call when a new episode starts).
-    fn reset(&self) {
-        self.inner
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner)
-            .reset();
+    fn reset(&self, py: Python<'_>) -> PyResult<()> {
+        self.inner.run(py, CoreExpert::reset)
     }
 
     /// The 16 action channels (float32) for one observation.
@@ -93,20 +72,14 @@ impl Expert {
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
         let obs = obs
             .as_slice()
-            .map_err(|e| {
-                errors::to_py(
-                    py,
-                    Error::InvalidOption {
-                        name: "obs".into(),
-                        value: e.to_string(),
-                        allowed: "a contiguous float32 vector".into(),
-                    },
-                )
-            })?
+            .map_err(|e| Error::InvalidOption {
+                name: "obs".into(),
+                value: e.to_string(),
+                allowed: "a contiguous float32 vector".into(),
+            })
+            .py_err(py)?
             .to_vec();
-        let inner = &self.inner;
-        let action = errors::detach_guarded(py, move || {
-            let mut e = inner.lock().unwrap_or_else(PoisonError::into_inner);
+        let action = self.inner.try_run(py, move |e| {
             if obs.len() != e.observation_size() {
                 return Err(Error::WrongLength {
                     name: "obs",
@@ -117,36 +90,27 @@ impl Expert {
             if let Some(index) = obs.iter().position(|v| !v.is_finite()) {
                 return Err(Error::NonFinite { name: "obs", index });
             }
-            let mut a = [0.0f32; 16];
+            let mut a = [0.0f32; ACTION_SIZE];
             e.act(&obs, &mut a);
             Ok(a)
-        })?
-        .map_err(|e| errors::to_py(py, e))?;
+        })?;
         Ok(PyArray1::from_slice(py, &action))
     }
 
     /// The joint targets the expert commands, (2, 7): main arm, secondary arm (rad, unwrapped).
     #[getter]
-    fn targets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let t = *self
-            .inner
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner)
-            .targets();
-        let rows: Vec<Vec<f64>> = t.iter().map(|r| r.to_vec()).collect();
-        PyArray2::from_vec2(py, &rows).expect("2 x 7")
+    fn targets<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let t = self.inner.run(py, |e| *e.targets())?;
+        Ok(crate::convert::array2(py, (t.len(), t[0].len()), |i, j| {
+            t[i][j]
+        }))
     }
 
     /// Every planning query of the episode: list of dicts (stage, arm, success, time_s, iterations,
     /// nodes, waypoints, duration_s).
     #[getter]
     fn plans<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let plans = self
-            .inner
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner)
-            .plans
-            .clone();
+        let plans = self.inner.run(py, |e| e.plans.clone())?;
         let list = PyList::empty(py);
         for p in plans {
             let d = PyDict::new(py);
@@ -164,21 +128,6 @@ impl Expert {
     }
 }
 
-fn avatar(py: Python<'_>, name: &str) -> PyResult<AvatarPose> {
-    match name {
-        "standing" => Ok(AvatarPose::Standing),
-        "squatting" => Ok(AvatarPose::Squatting),
-        _ => Err(errors::to_py(
-            py,
-            Error::InvalidOption {
-                name: "avatar".into(),
-                value: format!("{name:?}"),
-                allowed: "\"standing\", \"squatting\"".into(),
-            },
-        )),
-    }
-}
-
 fn plan_dict<'py>(py: Python<'py>, p: &DualArmPlan) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("success", p.success)?;
@@ -188,12 +137,7 @@ fn plan_dict<'py>(py: Python<'py>, p: &DualArmPlan) -> PyResult<Bound<'py, PyDic
     d.set_item("tree_nodes", p.tree_nodes)?;
     d.set_item("time_s", p.time_s)?;
     d.set_item("search_time_s", p.search_time_s)?;
-    let rows: Vec<Vec<f64>> = p.path.iter().map(|r| r.to_vec()).collect();
-    let path = if rows.is_empty() {
-        numpy::PyArray2::<f64>::zeros(py, [0, 14], false)
-    } else {
-        PyArray2::from_vec2(py, &rows).expect("k x 14")
-    };
+    let path = crate::convert::array2(py, (p.path.len(), 14), |i, j| p.path[i][j]);
     d.set_item("path", path)?;
     d.set_item("failure", p.failure.clone())?;
     Ok(d)
@@ -218,18 +162,18 @@ pub fn plan<'py>(
     let goal = crate::convert::vector::<14>(py, "goal", &goal)?;
     let method = method(py, method_name)?;
     let pose = avatar(py, avatar_pose)?;
-    let obstacles = obstacles_from_json(obstacles_json).map_err(|e| errors::to_py(py, e))?;
+    let obstacles = obstacles_from_json(obstacles_json).py_err(py)?;
     let options = PlannerOptions {
         max_iterations,
         step_size,
         ..PlannerOptions::default()
     };
-    options.validate().map_err(|e| errors::to_py(py, e))?;
+    options.validate().py_err(py)?;
     let result = errors::detach_guarded(py, move || -> env_core::Result<DualArmPlan> {
         let mut scene = query_scene(&obstacles, pose)?;
         plan_dual_arm(&mut scene, method, &start, &goal, &options, seed)
     })?
-    .map_err(|e| errors::to_py(py, e))?;
+    .py_err(py)?;
     plan_dict(py, &result)
 }
 
@@ -245,12 +189,12 @@ pub fn is_valid(
 ) -> PyResult<bool> {
     let q = crate::convert::vector::<14>(py, "q", &q)?;
     let pose = avatar(py, avatar_pose)?;
-    let obstacles = obstacles_from_json(obstacles_json).map_err(|e| errors::to_py(py, e))?;
+    let obstacles = obstacles_from_json(obstacles_json).py_err(py)?;
     errors::detach_guarded(py, move || -> env_core::Result<bool> {
         let mut scene = query_scene(&obstacles, pose)?;
         Ok(scene.is_valid_within_limits(&q))
     })?
-    .map_err(|e| errors::to_py(py, e))
+    .py_err(py)
 }
 
 /// Per-run rows, start, goal and obstacles (JSON) of [`planner_benchmark`].
@@ -278,28 +222,22 @@ pub fn planner_benchmark<'py>(
         step_size,
         ..PlannerOptions::default()
     };
-    options.validate().map_err(|e| errors::to_py(py, e))?;
-    let (results, start, goal, obstacles) =
-        errors::detach_guarded(py, move || -> env_core::Result<_> {
-            let (mut scene, start, goal, obstacles) = benchmark_query()?;
-            let mut out = Vec::with_capacity(runs);
-            for seed in 0..runs as u64 {
-                let mut r = plan_dual_arm(&mut scene, method, &start, &goal, &options, seed)?;
-                r.path.clear();
-                out.push(r);
-            }
-            Ok((out, start, goal, obstacles))
-        })?
-        .map_err(|e| errors::to_py(py, e))?;
+    let bench =
+        errors::detach_guarded(py, move || run_benchmark(runs, method, &options))?.py_err(py)?;
     let list = PyList::empty(py);
-    for r in &results {
+    for r in &bench.runs {
         list.append(plan_dict(py, r)?)?;
     }
-    let obstacles = serde_json::to_string(&obstacles).expect("obstacles serialise");
+    let obstacles = serde_json::to_string(&bench.obstacles).map_err(|e| {
+        errors::to_py(
+            py,
+            Error::InvalidState(format!("obstacles do not serialise: {e}")),
+        )
+    })?;
     Ok((
         list,
-        PyArray1::from_slice(py, &start),
-        PyArray1::from_slice(py, &goal),
+        PyArray1::from_slice(py, &bench.start),
+        PyArray1::from_slice(py, &bench.goal),
         obstacles,
     ))
 }

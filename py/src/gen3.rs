@@ -4,19 +4,19 @@
 //! Every method: extract and check the arguments → release the GIL → run env-core on the model and
 //! this object's scratch `ArmData` → convert the result to float64 NumPy arrays.
 
-use std::sync::{Mutex, PoisonError};
-
 use env_core::dynamics::{
     aba, bias_forces, crba, forward_kinematics, rnea, tool_jacobian, ArmData, BaseMotion,
 };
+use env_core::math::rotation::check_rotation;
 use env_core::model::arm::GEN3_JSON;
 use env_core::model::{mjcf, ArmModel, NQ};
-use nalgebra::Vector3;
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 
 use crate::convert;
-use crate::errors;
+use crate::errors::{self, IntoPyResult};
+use crate::shared::Shared;
 
 /// Standard gravity in the arm base frame (m/s²), the default of the dynamics methods.
 const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
@@ -29,12 +29,12 @@ const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 pub struct Gen3 {
     model: ArmModel,
     /// Scratch buffers; the lock is taken with the GIL released, so calls from several threads are safe.
-    data: Mutex<ArmData>,
+    data: Shared<ArmData>,
 }
 
 impl Gen3 {
     fn from_model(model: ArmModel) -> Self {
-        let data = Mutex::new(ArmData::new(&model));
+        let data = Shared::new(ArmData::new(&model));
         Self { model, data }
     }
 
@@ -45,11 +45,7 @@ impl Gen3 {
         T: Send,
     {
         let model = &self.model;
-        let data = &self.data;
-        errors::detach_guarded(py, move || {
-            let mut data = data.lock().unwrap_or_else(PoisonError::into_inner);
-            f(model, &mut data)
-        })
+        self.data.run(py, move |data| f(model, data))
     }
 }
 
@@ -66,8 +62,7 @@ impl Gen3 {
     /// Raises `InvalidModelError` (a `ValueError`) naming the offending field.
     #[staticmethod]
     fn from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
-        let model = errors::detach_guarded(py, || ArmModel::from_json(text))?
-            .map_err(|e| errors::to_py(py, e))?;
+        let model = errors::detach_guarded(py, || ArmModel::from_json(text))?.py_err(py)?;
         Ok(Self::from_model(model))
     }
 
@@ -148,32 +143,13 @@ impl Gen3 {
         seed: u64,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, bool)> {
         let flat = convert::matrix::<4, 4>(py, "target", &target)?;
-        let r = nalgebra::Matrix3::new(
-            flat[0][0], flat[0][1], flat[0][2], flat[1][0], flat[1][1], flat[1][2], flat[2][0],
-            flat[2][1], flat[2][2],
-        );
-        if (r.transpose() * r - nalgebra::Matrix3::identity())
-            .abs()
-            .max()
-            > 1e-6
-            || r.determinant() < 0.0
-        {
-            return Err(errors::to_py(
-                py,
-                env_core::Error::InvalidOption {
-                    name: "target".into(),
-                    value: "a 4x4 matrix whose upper-left 3x3 block is not a rotation".into(),
-                    allowed: "a homogeneous transform (orthonormal rotation, det +1)".into(),
-                },
-            ));
-        }
+        let r = Matrix3::from_fn(|i, j| flat[i][j]);
+        let rotation = check_rotation("target", &r).py_err(py)?;
         let seed_q =
             convert::vector_or::<NQ>(py, "q_seed", q_seed.as_ref(), env_core::ik::GEN3_HOME)?;
-        let target = nalgebra::Isometry3::from_parts(
-            nalgebra::Translation3::new(flat[0][3], flat[1][3], flat[2][3]),
-            nalgebra::UnitQuaternion::from_rotation_matrix(
-                &nalgebra::Rotation3::from_matrix_unchecked(r),
-            ),
+        let target = Isometry3::from_parts(
+            Translation3::new(flat[0][3], flat[1][3], flat[2][3]),
+            UnitQuaternion::from_rotation_matrix(&rotation),
         );
         let result = self.run(py, move |m, _| {
             use rand::SeedableRng;

@@ -84,6 +84,7 @@ pub struct Env {
     layout: ObservationLayout,
     obs: Vec<f32>,
     truncated: bool,
+    last_info: Option<StepInfo>,
 }
 
 impl Env {
@@ -100,6 +101,7 @@ impl Env {
             layout,
             obs,
             truncated: false,
+            last_info: None,
         })
     }
 
@@ -128,6 +130,11 @@ impl Env {
         &self.obs
     }
 
+    /// The info of the last `reset` (no reward yet, no contact, no failure) or `step`.
+    pub fn info(&self) -> Option<&StepInfo> {
+        self.last_info.as_ref()
+    }
+
     /// Starts an episode from `seed`.
     ///
     /// # Errors
@@ -151,6 +158,7 @@ impl Env {
             }
         };
         let state = reset::initial_state(&mut self.world, &self.config, seed, stage)?;
+        self.last_info = Some(reset_info(&self.world, &state));
         self.state = Some(state);
         self.truncated = false;
         self.refresh_observation();
@@ -275,6 +283,7 @@ impl Env {
             failure,
             error: state.status.error.clone(),
         };
+        self.last_info = Some(info.clone());
         self.refresh_observation();
         Ok(StepResult {
             reward: terms.total(),
@@ -364,6 +373,27 @@ fn apply_action(world: &World, state: &mut SimState, config: &EnvConfig, action:
                 }
             }
         }
+    }
+}
+
+/// The info right after a reset: the state's stage and measures, no reward, contact or failure yet.
+fn reset_info(world: &World, state: &SimState) -> StepInfo {
+    let mut grasp_forces = [[0.0; 3]; 4];
+    for h in Holder::ALL {
+        if let Some(g) = state.grasps.slots[h as usize] {
+            grasp_forces[h as usize] = [g.force.x, g.force.y, g.force.z];
+        }
+    }
+    StepInfo {
+        stage: state.stage,
+        is_success: state.status.success,
+        cost: 0.0,
+        min_human_distance: world.human_distance,
+        tracking_error_yz: tracking_error_yz(world, state),
+        grasp_forces,
+        reward_terms: RewardTerms::default(),
+        failure: None,
+        error: None,
     }
 }
 

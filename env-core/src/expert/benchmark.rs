@@ -139,6 +139,37 @@ pub enum AvatarPose {
     Squatting,
 }
 
+impl AvatarPose {
+    /// Every pose, in the order of [`AvatarPose::NAMES`].
+    pub const ALL: [AvatarPose; 2] = [AvatarPose::Standing, AvatarPose::Squatting];
+    /// The names accepted by [`str::parse`].
+    pub const NAMES: [&'static str; 2] = ["standing", "squatting"];
+
+    /// The pose's name (`"standing"`, `"squatting"`).
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
+impl std::str::FromStr for AvatarPose {
+    type Err = Error;
+
+    /// Parses `"standing"` or `"squatting"`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] naming `avatar`, the value and the allowed names.
+    fn from_str(s: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| Error::InvalidOption {
+                name: "avatar".into(),
+                value: format!("{s:?}"),
+                allowed: Self::NAMES.map(|n| format!("{n:?}")).join(", "),
+            })
+    }
+}
+
 /// A planning scene with `obstacles` and the worker in `pose`, without the tube.
 pub fn query_scene(obstacles: &[Obstacle], pose: AvatarPose) -> Result<PlanningScene> {
     let geoms = obstacles
@@ -373,4 +404,79 @@ pub fn benchmark_query() -> Result<BenchmarkQuery> {
         ));
     }
     Ok((scene, start, goal, obstacles))
+}
+
+/// The outcome of [`planner_benchmark`]: one plan per seed (paths dropped) and the query it solved.
+#[derive(Debug, Clone)]
+pub struct PlannerBenchmark {
+    /// Run `k` planned with seed `k`; paths are left empty (only the figures are kept).
+    pub runs: Vec<DualArmPlan>,
+    /// Start configuration (14-D, main then secondary arm).
+    pub start: [f64; 14],
+    /// Goal configuration (14-D).
+    pub goal: [f64; 14],
+    /// The scene's obstacles.
+    pub obstacles: Vec<Obstacle>,
+}
+
+/// The planner benchmark: `runs` queries of `method` with seeds `0..runs` on the [`benchmark_query`].
+///
+/// # Errors
+/// [`Error::InvalidOption`] for bad `options`; the benchmark query's own errors.
+pub fn planner_benchmark(
+    runs: usize,
+    method: Method,
+    options: &PlannerOptions,
+) -> Result<PlannerBenchmark> {
+    options.validate()?;
+    let (mut scene, start, goal, obstacles) = benchmark_query()?;
+    let runs = (0..runs as u64)
+        .map(|seed| {
+            let mut plan = plan_dual_arm(&mut scene, method, &start, &goal, options, seed)?;
+            plan.path.clear();
+            Ok(plan)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(PlannerBenchmark {
+        runs,
+        start,
+        goal,
+        obstacles,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn avatar_pose_parses_its_names_and_lists_them_on_error() {
+        for pose in AvatarPose::ALL {
+            assert_eq!(pose.name().parse::<AvatarPose>().unwrap(), pose);
+        }
+        let err = "sitting".parse::<AvatarPose>().unwrap_err().to_string();
+        assert!(
+            err.contains("avatar") && err.contains("\"sitting\"") && err.contains("\"squatting\""),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn planner_benchmark_runs_one_plan_per_seed_without_paths() {
+        let options = PlannerOptions {
+            max_iterations: 50,
+            ..PlannerOptions::default()
+        };
+        let b = planner_benchmark(2, Method::RrtConnect, &options).unwrap();
+        assert_eq!(b.runs.len(), 2);
+        assert!(b
+            .runs
+            .iter()
+            .all(|r| r.path.is_empty() && r.iterations <= 50));
+        let bad = PlannerOptions {
+            step_size: -1.0,
+            ..PlannerOptions::default()
+        };
+        assert!(planner_benchmark(1, Method::RrtConnect, &bad).is_err());
+    }
 }

@@ -1,6 +1,11 @@
-//! Rotation helpers (URDF roll-pitch-yaw, elementary rotations, skew matrices).
+//! Rotation helpers (URDF roll-pitch-yaw, elementary rotations, skew matrices, validation).
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+use crate::error::{Error, Result};
+
+/// Largest entry of `|RᵀR − I|` that [`check_rotation`] accepts (input poses are often rounded).
+pub const ROTATION_TOLERANCE: f64 = 1e-6;
 
 /// URDF roll-pitch-yaw to a rotation matrix: `R = Rz(yaw) · Ry(pitch) · Rx(roll)`.
 pub fn rpy_to_matrix(rpy: [f64; 3]) -> Matrix3<f64> {
@@ -35,4 +40,45 @@ pub fn rot_z(angle: f64) -> Matrix3<f64> {
 /// The cross-product matrix `[v]×`, so that `skew(v) * w == v.cross(&w)`.
 pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+/// `r` as a rotation, if it is one: orthonormal within [`ROTATION_TOLERANCE`] and not a reflection.
+///
+/// # Errors
+/// [`Error::InvalidOption`] naming `name`, how far `r` is from orthonormal and its determinant.
+pub fn check_rotation(name: &str, r: &Matrix3<f64>) -> Result<Rotation3<f64>> {
+    let deviation = (r.transpose() * r - Matrix3::identity()).abs().max();
+    let det = r.determinant();
+    // `!(a <= b)` also rejects NaN.
+    if !(deviation <= ROTATION_TOLERANCE) || !(det > 0.0) {
+        return Err(Error::InvalidOption {
+            name: name.into(),
+            value: format!(
+                "a matrix that is not a rotation (max |R^T R - I| = {deviation:.3e}, det = {det:.6})"
+            ),
+            allowed: "a rotation: orthonormal within 1e-6, det +1".into(),
+        });
+    }
+    Ok(Rotation3::from_matrix_unchecked(*r))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn check_rotation_accepts_rotations_and_rejects_the_rest() {
+        let r = rpy_to_matrix([0.3, -1.1, 2.0]);
+        assert_eq!(check_rotation("r", &r).unwrap().into_inner(), r);
+        let reflection = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0));
+        let scaled = r * 1.01;
+        let nan = Matrix3::from_element(f64::NAN);
+        for bad in [reflection, scaled, nan, Matrix3::zeros()] {
+            let err = check_rotation("target", &bad).unwrap_err().to_string();
+            assert!(
+                err.contains("target") && err.contains("not a rotation"),
+                "{err}"
+            );
+        }
+    }
 }

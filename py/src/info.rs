@@ -1,0 +1,250 @@
+//! The keys of a step's `info`, declared once ([`INFO_FIELDS`]) and used for the single-env dict
+//! ([`info_dict`]), the batch columns ([`info_columns`]) and the documented list
+//! `srl_gym._core.INFO_FIELDS` that the vector and SB3 adapters and the docs read.
+//!
+//! Every key is present at `reset` and at every step; a value that is not defined is a documented
+//! sentinel (`failure`/`error`: `""`, `tracking_error_yz`: NaN), never a missing key.
+
+use env_core::env::{RewardTerms, StepInfo};
+use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyString, PyTuple};
+
+/// Number of reward terms (`RewardTerms::NAMES`).
+const TERMS: usize = RewardTerms::NAMES.len();
+
+/// How a field's value is read from a [`StepInfo`]; the variant fixes its dtype and shape.
+#[derive(Clone, Copy)]
+pub enum Read {
+    /// A Python `int`; an `int64` column.
+    Int(fn(&StepInfo) -> i64),
+    /// A Python `bool`; a `bool` column.
+    Bool(fn(&StepInfo) -> bool),
+    /// A Python `float`; a `float64` column.
+    Float(fn(&StepInfo) -> f64),
+    /// A Python `str`; an object column of `str`.
+    Str(for<'a> fn(&'a StepInfo) -> &'a str),
+    /// A `(4, 3)` float64 array; an `(N, 4, 3)` column.
+    Forces(fn(&StepInfo) -> [[f64; 3]; 4]),
+    /// A dict `{term: float}` over `RewardTerms::NAMES`; a dict of `(N,)` float64 columns.
+    Terms(fn(&StepInfo) -> [f64; TERMS]),
+}
+
+impl Read {
+    /// The dtype of one value, as documented (`"int64"`, `"bool"`, `"float64"`, `"str"`, ...).
+    pub fn dtype(self) -> &'static str {
+        match self {
+            Read::Int(_) => "int64",
+            Read::Bool(_) => "bool",
+            Read::Float(_) | Read::Forces(_) => "float64",
+            Read::Str(_) => "str",
+            Read::Terms(_) => "dict[str, float64]",
+        }
+    }
+
+    /// The shape of one value (`()` for scalars and for the dict of scalars).
+    pub fn shape(self) -> &'static [usize] {
+        match self {
+            Read::Forces(_) => &[4, 3],
+            _ => &[],
+        }
+    }
+}
+
+/// One key of `info`.
+pub struct InfoField {
+    /// The key.
+    pub name: &'static str,
+    /// What it means, with units and sentinel.
+    pub doc: &'static str,
+    /// How to read it.
+    pub read: Read,
+}
+
+/// Why the episode failed, `""` while it has not. The one place that turns a failure into its name.
+fn failure_name(info: &StepInfo) -> &str {
+    info.failure.unwrap_or("")
+}
+
+/// Every key of `info`, in the order of the dict.
+pub const INFO_FIELDS: [InfoField; 10] = [
+    InfoField {
+        name: "stage",
+        doc: "current stage, 1..8",
+        read: Read::Int(|i| i.stage.number() as i64),
+    },
+    InfoField {
+        name: "stage_name",
+        doc: "the stage's name (srl_gym._core.STAGE_NAMES)",
+        read: Read::Str(|i| i.stage.name()),
+    },
+    InfoField {
+        name: "is_success",
+        doc: "whether the variant was completed",
+        read: Read::Bool(|i| i.is_success),
+    },
+    InfoField {
+        name: "cost",
+        doc: "1.0 if a robot-human contact happened during the step, else 0.0 (0.0 at reset)",
+        read: Read::Float(|i| i.cost),
+    },
+    InfoField {
+        name: "min_human_distance",
+        doc: "robot-human distance at the end of the step (m)",
+        read: Read::Float(|i| i.min_human_distance),
+    },
+    InfoField {
+        name: "tracking_error_yz",
+        doc: "y-z distance of the main gripper from the carrying hand (m); NaN outside stages 3-6 or \
+              while the main gripper does not hold the tube",
+        read: Read::Float(|i| i.tracking_error_yz),
+    },
+    InfoField {
+        name: "grasp_forces",
+        doc: "force on the tube from the right hand, left hand, main gripper, secondary gripper \
+              (N, world; zero for a holder that does not hold)",
+        read: Read::Forces(|i| i.grasp_forces),
+    },
+    InfoField {
+        name: "reward_terms",
+        doc: "the weighted reward terms (srl_gym._core.REWARD_TERMS), summing to the reward; \
+              all 0.0 at reset",
+        read: Read::Terms(|i| i.reward_terms.values()),
+    },
+    InfoField {
+        name: "failure",
+        doc: "why the episode failed (human_contact, tube_dropped, main_grasp_lost, tracing_lost, \
+              secondary_grasp_lost, diverged); \"\" while it has not",
+        read: Read::Str(failure_name),
+    },
+    InfoField {
+        name: "error",
+        doc: "the diverged simulation's message; \"\" unless failure is \"diverged\"",
+        read: Read::Str(|i| i.error.as_deref().unwrap_or("")),
+    },
+];
+
+/// The field keys and the reward-term keys, interned once per process.
+struct Keys {
+    fields: Vec<Py<PyString>>,
+    terms: Vec<Py<PyString>>,
+}
+
+fn keys(py: Python<'_>) -> &'static Keys {
+    static KEYS: PyOnceLock<Keys> = PyOnceLock::new();
+    KEYS.get_or_init(py, || Keys {
+        fields: INFO_FIELDS
+            .iter()
+            .map(|f| PyString::intern(py, f.name).unbind())
+            .collect(),
+        terms: RewardTerms::NAMES
+            .iter()
+            .map(|n| PyString::intern(py, n).unbind())
+            .collect(),
+    })
+}
+
+/// `{term: value}` with one value (or column) per reward term.
+fn terms_dict<'py, V>(
+    py: Python<'py>,
+    values: impl IntoIterator<Item = V>,
+) -> PyResult<Bound<'py, PyDict>>
+where
+    V: IntoPyObject<'py>,
+{
+    let d = PyDict::new(py);
+    for (key, value) in keys(py).terms.iter().zip(values) {
+        d.set_item(key.bind(py), value)?;
+    }
+    Ok(d)
+}
+
+/// The info as the single env's dict (every key of [`INFO_FIELDS`]).
+pub fn info_dict<'py>(py: Python<'py>, info: &StepInfo) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (field, key) in INFO_FIELDS.iter().zip(&keys(py).fields) {
+        let key = key.bind(py);
+        match field.read {
+            Read::Int(f) => d.set_item(key, f(info))?,
+            Read::Bool(f) => d.set_item(key, f(info))?,
+            Read::Float(f) => d.set_item(key, f(info))?,
+            Read::Str(f) => d.set_item(key, f(info))?,
+            Read::Forces(f) => {
+                let forces = f(info);
+                let array = Array2::from_shape_fn((4, 3), |(h, k)| forces[h][k]);
+                d.set_item(key, array.into_pyarray(py))?
+            }
+            Read::Terms(f) => d.set_item(key, terms_dict(py, f(info))?)?,
+        }
+    }
+    Ok(d)
+}
+
+/// The infos of N envs as columns: `{key: (N, ...) array}` (str keys as object arrays, `reward_terms`
+/// as a dict of `(N,)` arrays).
+pub fn info_columns<'py>(py: Python<'py>, infos: &[StepInfo]) -> PyResult<Bound<'py, PyDict>> {
+    let n = infos.len();
+    let d = PyDict::new(py);
+    for (field, key) in INFO_FIELDS.iter().zip(&keys(py).fields) {
+        let key = key.bind(py);
+        match field.read {
+            Read::Int(f) => d.set_item(
+                key,
+                infos.iter().map(f).collect::<Array1<_>>().into_pyarray(py),
+            )?,
+            Read::Bool(f) => d.set_item(
+                key,
+                infos.iter().map(f).collect::<Array1<_>>().into_pyarray(py),
+            )?,
+            Read::Float(f) => d.set_item(
+                key,
+                infos.iter().map(f).collect::<Array1<_>>().into_pyarray(py),
+            )?,
+            Read::Str(f) => {
+                let strings = infos
+                    .iter()
+                    .map(|i| PyString::new(py, f(i)).into_any().unbind())
+                    .collect::<Vec<Py<PyAny>>>();
+                d.set_item(key, PyArray1::from_vec(py, strings))?
+            }
+            Read::Forces(f) => {
+                let all: Vec<_> = infos.iter().map(f).collect();
+                let array = Array3::from_shape_fn((n, 4, 3), |(i, h, k)| all[i][h][k]);
+                d.set_item(key, array.into_pyarray(py))?
+            }
+            Read::Terms(f) => {
+                let all: Vec<_> = infos.iter().map(f).collect();
+                let columns = (0..TERMS).map(|t| {
+                    all.iter()
+                        .map(|v| v[t])
+                        .collect::<Array1<_>>()
+                        .into_pyarray(py)
+                });
+                d.set_item(key, terms_dict(py, columns)?)?
+            }
+        }
+    }
+    Ok(d)
+}
+
+/// `((name, dtype, shape, doc), ...)` of [`INFO_FIELDS`], the module attribute `INFO_FIELDS`.
+pub fn fields_tuple(py: Python<'_>) -> PyResult<Bound<'_, PyTuple>> {
+    let rows = INFO_FIELDS
+        .iter()
+        .map(|f| {
+            let shape = PyTuple::new(py, f.read.shape())?;
+            PyTuple::new(
+                py,
+                [
+                    f.name.into_pyobject(py)?.into_any(),
+                    f.read.dtype().into_pyobject(py)?.into_any(),
+                    shape.into_any(),
+                    f.doc.into_pyobject(py)?.into_any(),
+                ],
+            )
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    PyTuple::new(py, rows)
+}

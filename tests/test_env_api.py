@@ -3,22 +3,70 @@ bad inputs, rendering, the spec docstrings."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.utils import env_checker
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import srl_gym
+from srl_gym import _core
 from srl_gym.envs import ENV_IDS, base
 
 IDS = list(ENV_IDS)
-MODES = ["torque", "joint_delta", "joint_position"]
+MODES = list(_core.CONTROL_MODES)
+#: Python type of each info dtype in the single env's dict.
+SCALAR_TYPES = {"int64": int, "bool": bool, "float64": float, "str": str}
+
+
+def check_info(info: dict[str, Any]) -> None:
+    """``info`` holds exactly the keys of ``INFO_FIELDS``, in order, each of its dtype and shape."""
+    assert list(info) == [name for name, *_ in _core.INFO_FIELDS]
+    for name, dtype, shape, _ in _core.INFO_FIELDS:
+        value = info[name]
+        if name == "reward_terms":
+            assert list(value) == list(_core.REWARD_TERMS)
+            assert all(type(v) is float for v in value.values())
+        elif shape:
+            assert isinstance(value, np.ndarray) and value.shape == shape and value.dtype == dtype, name
+        else:
+            assert type(value) is SCALAR_TYPES[dtype], (name, value)
+    assert info["stage_name"] == _core.STAGE_NAMES[info["stage"] - 1]
+    # The sentinels: NaN outside stages 3-6 (or while the main gripper does not hold), "" for no failure.
+    assert np.isfinite(info["tracking_error_yz"]) <= (3 <= info["stage"] <= 6)
+    assert (info["error"] != "") <= (info["failure"] == "diverged")
+
+
+def check_reset_info(info: dict[str, Any]) -> None:
+    """A reset's info: the structure of every step's, nothing happened yet."""
+    check_info(info)
+    assert info["is_success"] is False and info["cost"] == 0.0
+    assert info["failure"] == "" and info["error"] == ""
+    assert not any(info["reward_terms"].values()) and not info["grasp_forces"].any()
+
+
+def nan_equal(a: Any, b: Any, exact: bool = False) -> bool:
+    """Gymnasium's ``data_equivalence`` with NaN equal to NaN (a deterministic NaN is the same output)."""
+    if isinstance(a, float) and isinstance(b, float) and np.isnan(a) and np.isnan(b):
+        return True
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(nan_equal(a[k], b[k], exact) for k in a)
+    return _DATA_EQUIVALENCE(a, b, exact)
+
+
+_DATA_EQUIVALENCE = env_checker.data_equivalence
 
 
 @pytest.mark.parametrize("env_id", IDS)
 @pytest.mark.parametrize("mode", MODES)
-def test_gymnasium_checker(env_id: str, mode: str) -> None:
+def test_gymnasium_checker(env_id: str, mode: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    # The step-determinism check compares infos with `==`, and NaN != NaN: the documented
+    # `tracking_error_yz` sentinel would fail it although the env is deterministic (Gymnasium 1.4's
+    # `data_equivalence` has no equal_nan). Everything else is Gymnasium's own check.
+    monkeypatch.setattr(env_checker, "data_equivalence", nan_equal)
     env = gym.make(env_id, control_mode=mode, render_mode="rgb_array", width=64, height=48)
     gym_check_env(env.unwrapped, skip_render_check=False)
     env.close()
@@ -47,21 +95,54 @@ def test_registered_ids_and_spaces() -> None:
 def test_step_types_and_info() -> None:
     env = gym.make("srl_gym/Assembly-v0")
     obs, info = env.reset(seed=3)
-    assert obs.dtype == np.float32 and info == {}
+    assert obs.dtype == np.float32
+    check_reset_info(info)
+    assert info["stage"] == 1 and info["stage_name"] == "squat" and np.isnan(info["tracking_error_yz"])
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
     assert type(reward) is float and type(terminated) is bool and type(truncated) is bool
-    assert info["stage"] == 1 and info["stage_name"] == "squat"
-    assert info["grasp_forces"].shape == (4, 3)
-    assert set(info["reward_terms"]) == {"progress", "tracking", "tilt", "effort", "contact", "stage",
-                                         "success", "drop"}
+    check_info(info)
+    assert info["stage"] == 1 and info["failure"] == "" and info["error"] == ""
     assert np.isclose(sum(info["reward_terms"].values()), reward)
-    assert "failure" not in info and "error" not in info
-    assert {"cost", "min_human_distance", "is_success"} <= set(info)
-    assert "tracking_error_yz" not in info  # defined in stages 3-6 only
+    assert np.isnan(info["tracking_error_yz"])  # defined in stages 3-6 only
     trace = gym.make("srl_gym/Trace-v0")
-    trace.reset(seed=0)
-    info = trace.step(np.zeros(16, np.float32))[4]
+    _, info = trace.reset(seed=0)
+    check_reset_info(info)
     assert info["stage"] == 3 and np.isfinite(info["tracking_error_yz"])
+    info = trace.step(np.zeros(_core.ACTION_SIZE, np.float32))[4]
+    assert info["stage"] == 3 and np.isfinite(info["tracking_error_yz"])
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_info_structure_at_reset_and_every_step(env_id: str) -> None:
+    """A property over random actions: the same keys, dtypes and shapes at reset and at every step,
+    up to and including each episode's end."""
+    env = gym.make(env_id, max_episode_steps=60)
+    rng = np.random.default_rng(5)
+    for episode in range(3):
+        _, info = env.reset(seed=episode)
+        check_reset_info(info)
+        done = False
+        while not done:
+            action = rng.uniform(-1, 1, _core.ACTION_SIZE).astype(np.float32)
+            *_, terminated, truncated, info = env.step(action)
+            check_info(info)
+            assert (info["failure"] != "") <= terminated
+            done = terminated or truncated
+    env.close()
+
+
+def test_core_constants() -> None:
+    assert _core.ACTION_SIZE == 16 and len(_core.STAGE_NAMES) == 8 and _core.STAGE_NAMES[0] == "squat"
+    assert base.CONTROL_MODES == _core.CONTROL_MODES and "joint_delta" in _core.CONTROL_MODES
+    assert base.DT == _core.DT == json_config("srl_gym/Reach-v0")["dt"]
+    assert {cls.TASK for cls, _ in ENV_IDS.values()} == set(_core.TASK_VARIANTS)
+    assert _core.REWARD_TERMS == tuple(json_config("srl_gym/Reach-v0")["reward"])
+    for env_id in IDS:
+        assert gym.make(env_id).action_space.shape == (_core.ACTION_SIZE,)
+
+
+def json_config(env_id: str) -> dict[str, Any]:
+    return gym.make(env_id).unwrapped.config
 
 
 def _rollout(env: gym.Env, seed: int, n: int) -> list:
@@ -257,9 +338,14 @@ def test_stub_lists_env_and_batch_api() -> None:
 
     stub = ast.parse((Path(srl_gym.__file__).parent / "_core.pyi").read_text())
     classes = {node.name: node for node in stub.body if isinstance(node, ast.ClassDef)}
+
+    def members(cls: ast.ClassDef) -> set[str]:
+        own = {n.name for n in cls.body if isinstance(n, ast.FunctionDef) and not n.name.startswith("_")}
+        bases = [classes[b.id] for b in cls.bases if isinstance(b, ast.Name) and b.id in classes]
+        return own.union(*(members(b) for b in bases))
+
     for name in ("Env", "BatchEnv"):
-        declared = {n.name for n in classes[name].body if isinstance(n, ast.FunctionDef)
-                    and not n.name.startswith("_")}
+        declared = members(classes[name])
         runtime = {m for m, _ in inspect.getmembers(getattr(srl_gym._core, name)) if not m.startswith("_")}
         assert declared == runtime, name
 

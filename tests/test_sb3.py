@@ -9,7 +9,9 @@ import pytest
 from stable_baselines3 import PPO
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
+from test_env_api import check_info, check_reset_info
 
+from srl_gym import _core
 from srl_gym.sb3 import SrlVecEnv, make_vec_env
 
 
@@ -17,19 +19,30 @@ def test_autoreset_and_terminal_observation() -> None:
     venv = SrlVecEnv("srl_gym/Reach-v0", n_envs=2, threads=2, max_episode_steps=5)
     venv.seed(4)
     obs = venv.reset()
+    for info in venv.reset_infos:
+        check_reset_info(info)
     single = gym.make("srl_gym/Reach-v0", max_episode_steps=5)
     s_obs, _ = single.reset(seed=4)
     assert np.array_equal(obs[0], s_obs)
-    acts = np.random.default_rng(0).uniform(-1, 1, (5, 2, 16)).astype(np.float32)
+    acts = np.random.default_rng(0).uniform(-1, 1, (5, 2, _core.ACTION_SIZE)).astype(np.float32)
     for t in range(5):
         obs, rewards, dones, infos = venv.step(acts[t])
-        s_obs, r, _te, tr, _ = single.step(acts[t, 0])
+        s_obs, r, _te, tr, s_info = single.step(acts[t, 0])
         assert rewards.dtype == np.float32 and np.isclose(rewards[0], r)
+        for i, info in enumerate(infos):
+            # Every key of INFO_FIELDS at every step; an ending step adds SB3's two keys.
+            extra = ("terminal_observation", "TimeLimit.truncated") if dones[i] else ()
+            check_info({k: v for k, v in info.items() if k not in extra})
+            assert set(info) - {name for name, *_ in _core.INFO_FIELDS} == set(extra)
+        assert infos[0]["stage"] == s_info["stage"] and infos[0]["cost"] == s_info["cost"]
     assert dones.all() and tr
     assert np.array_equal(infos[0]["terminal_observation"], s_obs)
     assert infos[0]["TimeLimit.truncated"] is True
-    s_obs, _ = single.reset()
+    s_obs, s_info = single.reset()
     assert np.array_equal(obs[0], s_obs)
+    for info in venv.reset_infos:  # the autoreset's infos
+        check_reset_info(info)
+    assert venv.reset_infos[0]["min_human_distance"] == s_info["min_human_distance"]
 
 
 def test_vecenv_api() -> None:
@@ -62,13 +75,13 @@ def test_evaluate_policy_zero_and_random() -> None:
 
     class Zero:
         def predict(self, obs, state=None, episode_start=None, deterministic=True):
-            return np.zeros((len(obs), 16), np.float32), None
+            return np.zeros((len(obs), _core.ACTION_SIZE), np.float32), None
 
     class Random:
         rng = np.random.default_rng(0)
 
         def predict(self, obs, state=None, episode_start=None, deterministic=True):
-            return self.rng.uniform(-1, 1, (len(obs), 16)).astype(np.float32), None
+            return self.rng.uniform(-1, 1, (len(obs), _core.ACTION_SIZE)).astype(np.float32), None
 
     for policy in (Zero(), Random()):
         rewards, lengths = evaluate_policy(policy, venv, n_eval_episodes=4, return_episode_rewards=True)

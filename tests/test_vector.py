@@ -1,5 +1,6 @@
 """The vector env over the Rust batch: equal to single envs step for step (N = 1, 3, 8; 1 and 2 threads),
-both autoreset modes as Gymnasium documents them, infos with masks, bad inputs."""
+infos included, both autoreset modes as Gymnasium documents them, the same info keys at reset and every
+step, bad inputs."""
 
 from __future__ import annotations
 
@@ -7,9 +8,14 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
+from test_env_api import check_info, check_reset_info
 
 import srl_gym
+from srl_gym import _core
 from srl_gym.vector import SrlVectorEnv
+
+#: NumPy dtype of each info dtype in the vector env's columns (``str`` as object arrays).
+COLUMN_DTYPES = {"int64": np.int64, "bool": np.bool_, "float64": np.float64, "str": object}
 
 LIMIT = 12  # a short time limit so that autoresets happen within the test
 
@@ -20,7 +26,44 @@ def make_vec(n: int, threads: int, env_id: str = "srl_gym/Reach-v0", **kw) -> Sr
 
 
 def actions_for(steps: int, n: int, seed: int = 0) -> np.ndarray:
-    return np.random.default_rng(seed).uniform(-1, 1, (steps, n, 16)).astype(np.float32)
+    return np.random.default_rng(seed).uniform(-1, 1, (steps, n, _core.ACTION_SIZE)).astype(np.float32)
+
+
+def check_vector_info(infos: dict, n: int) -> None:
+    """Every key of ``INFO_FIELDS`` as an ``(n, ...)`` column with an all-True ``_key`` mask."""
+    top = [k for k in infos if not k.startswith("_") and k not in ("final_obs", "final_info")]
+    assert top == [name for name, *_ in _core.INFO_FIELDS]
+    for name, dtype, shape, _ in _core.INFO_FIELDS:
+        assert infos["_" + name].dtype == np.bool_ and infos["_" + name].all(), name
+        if name == "reward_terms":
+            assert list(infos[name]) == [k for t in _core.REWARD_TERMS for k in (t, "_" + t)]
+            assert all(infos[name][t].shape == (n,) and infos[name][t].dtype == np.float64
+                       for t in _core.REWARD_TERMS)
+        else:
+            assert infos[name].shape == (n, *shape) and infos[name].dtype == COLUMN_DTYPES[dtype], name
+    check_info(row(infos, 0))
+
+
+def row(infos: dict, i: int) -> dict:
+    """Env ``i``'s info in the single-env form, from the columns."""
+    out = {}
+    for name, *_ in _core.INFO_FIELDS:
+        value = infos[name]
+        if isinstance(value, dict):
+            out[name] = {t: float(value[t][i]) for t in _core.REWARD_TERMS}
+        elif value.ndim > 1:
+            out[name] = value[i]
+        else:
+            out[name] = value[i].item() if value.dtype != object else value[i]
+    return out
+
+
+def same_info(a: dict, b: dict) -> bool:
+    """Equal infos, NaN equal to NaN."""
+    return a.keys() == b.keys() and all(
+        same_info(a[k], b[k]) if isinstance(a[k], dict) else np.array_equal(a[k], b[k], equal_nan=True)
+        if isinstance(a[k], np.ndarray | float) else a[k] == b[k] for k in a
+    )
 
 
 @pytest.mark.parametrize("n", [1, 3, 8])
@@ -30,23 +73,25 @@ def test_vector_equals_single_envs_next_step(n: int, threads: int) -> None:
     acts = actions_for(steps, n)
     venv = make_vec(n, threads)
     assert venv.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
-    vobs, _ = venv.reset(seed=100)
+    vobs, vinfo = venv.reset(seed=100)
+    check_vector_info(vinfo, n)
     singles = [gym.make("srl_gym/Reach-v0", max_episode_steps=LIMIT) for _ in range(n)]
-    sobs = np.stack([e.reset(seed=100 + i)[0] for i, e in enumerate(singles)])
-    assert np.array_equal(vobs, sobs)
+    resets = [e.reset(seed=100 + i) for i, e in enumerate(singles)]
+    assert np.array_equal(vobs, np.stack([o for o, _ in resets]))
+    assert all(same_info(row(vinfo, i), info) for i, (_, info) in enumerate(resets))
     pending = np.zeros(n, dtype=bool)
     for t in range(steps):
         vo, vr, vte, vtr, vinfo = venv.step(acts[t])
+        check_vector_info(vinfo, n)
         for i, e in enumerate(singles):
             if pending[i]:
-                o, _ = e.reset()
+                # Reset within this step: its row holds the reset's info, as SyncVectorEnv's does.
+                o, info = e.reset()
+                check_reset_info(info)
                 r, te, tr = 0.0, False, False
-                assert not vinfo.get("_stage", np.zeros(n, bool))[i]
             else:
                 o, r, te, tr, info = e.step(acts[t, i])
-                assert vinfo["_stage"][i] and vinfo["stage"][i] == info["stage"]
-                assert vinfo["reward_terms"]["effort"][i] == info["reward_terms"]["effort"]
-                assert np.array_equal(vinfo["grasp_forces"][i], info["grasp_forces"])
+            assert same_info(row(vinfo, i), info), (t, i)
             assert np.array_equal(vo[i], o) and vr[i] == r and vte[i] == te and vtr[i] == tr, (t, i)
             pending[i] = te or tr
     assert pending.any() or True
@@ -58,24 +103,25 @@ def test_vector_equals_single_envs_same_step(threads: int) -> None:
     acts = actions_for(steps, n, seed=1)
     venv = make_vec(n, threads, autoreset_mode=AutoresetMode.SAME_STEP)
     assert venv.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
-    venv.reset(seed=7)
+    check_vector_info(venv.reset(seed=7)[1], n)
     singles = [gym.make("srl_gym/Reach-v0", max_episode_steps=LIMIT) for _ in range(n)]
     for i, e in enumerate(singles):
         e.reset(seed=7 + i)
     saw_final = False
     for t in range(steps):
         vo, vr, vte, vtr, vinfo = venv.step(acts[t])
+        check_vector_info(vinfo, n)
         for i, e in enumerate(singles):
             o, r, te, tr, info = e.step(acts[t, i])
             assert vr[i] == r and vte[i] == te and vtr[i] == tr
             if te or tr:
                 saw_final = True
                 assert vinfo["_final_obs"][i] and np.array_equal(vinfo["final_obs"][i], o)
-                assert vinfo["_final_info"][i] and vinfo["final_info"]["stage"][i] == info["stage"]
-                assert not vinfo["_stage"][i]
-                o, _ = e.reset()
-            else:
-                assert vinfo["_stage"][i]
+                assert vinfo["_final_info"][i] and same_info(row(vinfo["final_info"], i), info)
+                o, info = e.reset()
+            elif "_final_info" in vinfo:
+                assert not vinfo["_final_info"][i]
+            assert same_info(row(vinfo, i), info), (t, i)
             assert np.array_equal(vo[i], o), (t, i)
     assert saw_final
 
@@ -126,3 +172,14 @@ def test_render_and_spaces() -> None:
     assert venv.single_observation_space.shape == (136,)
     assert venv.action_space.shape == (2, 16)
     assert venv.observation_layout["goal/active"] == (134, 136)
+
+
+def test_core_infos_before_reset() -> None:
+    core = srl_gym._core.BatchEnv("reach", "{}", 2, 1)
+    assert core.info(0) is None and srl_gym._core.Env("reach").info() is None
+    with pytest.raises(srl_gym.InvalidCallError, match="before every env was reset"):
+        core.infos()
+    core.reset_one(0, 3)
+    check_reset_info(core.info(0))
+    with pytest.raises(srl_gym.InvalidCallError):
+        core.infos()

@@ -12,6 +12,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from ._core import ACTION_SIZE
 from .expert import ExpertPolicy
 
 
@@ -23,9 +24,9 @@ def _policy(
         return (lambda o: p.predict(o)[0]), p.reset
     if name == "random":
         rng = np.random.default_rng(seed)
-        return (lambda o: rng.uniform(-1, 1, 16).astype(np.float32)), (lambda: None)
+        return (lambda o: rng.uniform(-1, 1, ACTION_SIZE).astype(np.float32)), (lambda: None)
     if name == "zero":
-        return (lambda o: np.zeros(16, np.float32)), (lambda: None)
+        return (lambda o: np.zeros(ACTION_SIZE, np.float32)), (lambda: None)
     from stable_baselines3 import PPO, SAC
 
     for cls in (PPO, SAC):
@@ -63,7 +64,7 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
             {
                 "seed": seed + k,
                 "success": bool(info["is_success"]),
-                "failure": info.get("failure"),
+                "failure": info["failure"] or None,
                 "return": ret,
                 "length": steps,
                 "max_tracking_error_yz_m": float(m["max_tracking_error_yz"])

@@ -73,7 +73,7 @@ class ExpertPolicy:
             if episode_start is None
             else np.asarray(episode_start, dtype=bool).reshape(-1)
         )
-        actions = np.empty((batch.shape[0], 16), dtype=np.float32)
+        actions = np.empty((batch.shape[0], _core.ACTION_SIZE), dtype=np.float32)
         for i, (expert, o) in enumerate(zip(self._experts, batch, strict=True)):
             if starts[i]:
                 expert.reset()

@@ -6,7 +6,9 @@
     >>> model = PPO("MlpPolicy", venv).learn(2048)  # doctest: +SKIP
 
 Same-step autoreset as SB3 expects: when env ``i`` ends, ``step_wait`` returns the first observation of
-its next episode, with ``infos[i]["terminal_observation"]`` and ``infos[i]["TimeLimit.truncated"]``.
+its next episode, with ``infos[i]["terminal_observation"]`` and ``infos[i]["TimeLimit.truncated"]``
+(its reset's info in ``reset_infos[i]``). Every info holds every key of ``srl_gym._core.INFO_FIELDS``,
+as the single env's does (absent values are their documented sentinels).
 Seeds: env ``i`` starts from ``seed + i`` (as :class:`srl_gym.vector.SrlVectorEnv`), later episodes draw
 their seeds from env ``i``'s generator, so a run is reproducible for any ``n_envs`` and ``threads``.
 """
@@ -63,7 +65,7 @@ class SrlVecEnv(VecEnv):
         self.core = self.driver.core
         self.width, self.height, self.camera = int(width), int(height), camera
         observation_space = spaces.Box(-np.inf, np.inf, (self.core.obs_size,), np.float32)
-        action_space = spaces.Box(-1.0, 1.0, (16,), np.float32)
+        action_space = spaces.Box(-1.0, 1.0, (self.driver.action_size,), np.float32)
         self.num_envs = self.driver.num_envs
         self.render_mode = render_mode
         super().__init__(self.num_envs, observation_space, action_space)
@@ -87,7 +89,7 @@ class SrlVecEnv(VecEnv):
         obs = self.driver.reset(seeds, options.get("stage"))
         self._reset_seeds()
         self._reset_options()
-        self.reset_infos = [{} for _ in range(self.num_envs)]
+        self.reset_infos = [self.driver.info(i) for i in range(self.num_envs)]
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -100,11 +102,13 @@ class SrlVecEnv(VecEnv):
         self._actions = None
         obs = obs.copy()
         dones = terminated | truncated
-        infos: list[dict[str, Any]] = [self.core.info(i) or {} for i in range(self.num_envs)]
+        # Every key of `_core.INFO_FIELDS` at every step; an ending step adds SB3's two keys.
+        infos: list[dict[str, Any]] = [self.driver.info(i) for i in range(self.num_envs)]
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = obs[i].copy()
             infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
             obs[i] = self.core.reset_one(int(i), self.driver.next_seed(int(i)))
+            self.reset_infos[i] = self.driver.info(int(i))
         return obs, rewards.astype(np.float32), dones.copy(), infos
 
     def close(self) -> None:

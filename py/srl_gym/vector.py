@@ -82,7 +82,7 @@ class BatchDriver:
         self.max_episode_steps = max_episode_steps
         self.config: dict[str, Any] = json.loads(self.core.config_json)
         self.rngs: list[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
-        self.action_size = 16
+        self.action_size: int = self.core.action_size
 
     # -- seeding and resets ------------------------------------------------------------------------------
 
@@ -118,7 +118,7 @@ class BatchDriver:
             self.core.reset_one(int(i), self.next_seed(int(i)))
 
     def check_actions(self, actions: Any) -> np.ndarray:
-        """``(N, 16)`` float32 finite actions, or ``InvalidInputError`` (a ``ValueError``)."""
+        """``(N, ACTION_SIZE)`` float32 finite actions, or ``InvalidInputError`` (a ``ValueError``)."""
         a = np.asarray(actions, dtype=np.float32)
         shape = (self.num_envs, self.action_size)
         if a.shape != shape:
@@ -130,48 +130,27 @@ class BatchDriver:
 
     # -- infos -------------------------------------------------------------------------------------------
 
-    def vector_infos(self, mask: np.ndarray | None = None) -> dict[str, Any]:
-        """The last step's infos in Gymnasium's dict-of-arrays form, with ``_key`` masks (``True`` where
-        env ``i`` stepped, and within ``mask`` if given)."""
-        raw = self.core.infos()
-        valid = raw.pop("valid")
-        if mask is not None:
-            valid = valid & mask
-        out: dict[str, Any] = {}
-        for key in ("stage", "is_success", "cost", "min_human_distance", "grasp_forces"):
-            out[key] = raw[key]
-            out["_" + key] = valid
-        tracking = valid & np.isfinite(raw["tracking_error_yz"])
-        if tracking.any():
-            out["tracking_error_yz"], out["_tracking_error_yz"] = raw["tracking_error_yz"], tracking
-        out["stage_name"] = np.array(
-            [_STAGE_NAMES[s] if v else None for s, v in zip(raw["stage"], valid, strict=False)], dtype=object
-        )
-        out["_stage_name"] = valid
-        out["reward_terms"] = {
-            k: v for name, arr in raw["reward_terms"].items() for k, v in ((name, arr), ("_" + name, valid))
-        }
-        out["_reward_terms"] = valid
-        for key in ("failure", "error"):
-            present = np.array([x is not None for x in raw[key]], dtype=bool) & valid
-            if present.any():
-                out[key] = np.array(raw[key], dtype=object)
-                out["_" + key] = present
-        if not valid.any():
-            return {}
-        return out
+    def vector_infos(self) -> dict[str, Any]:
+        """The info of every env's last reset or step in Gymnasium's dict-of-arrays form: every key of
+        ``_core.INFO_FIELDS`` (``reward_terms`` a dict of arrays), each with an all-``True`` ``_key``
+        mask (every env has an info, so the keys never vary)."""
+        return _with_masks(self.core.infos(), np.ones(self.num_envs, dtype=bool))
+
+    def info(self, i: int) -> dict[str, Any]:
+        """Env ``i``'s info of its last reset or step in the single-env form."""
+        info = self.core.info(i)
+        if info is None:
+            raise _core.InvalidCallError(f"env {i} has no info before its first reset")
+        return info
 
 
-_STAGE_NAMES = {
-    1: "squat",
-    2: "grasp",
-    3: "stand",
-    4: "raise",
-    5: "exchange",
-    6: "carry",
-    7: "secure",
-    8: "install",
-}
+def _with_masks(columns: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
+    """``columns`` with a ``_key`` mask (a copy of ``mask``) beside every key, nested dicts included."""
+    out: dict[str, Any] = {}
+    for key, value in columns.items():
+        out[key] = _with_masks(value, mask) if isinstance(value, dict) else value
+        out["_" + key] = mask.copy()
+    return out
 
 
 def _select(infos: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
@@ -247,7 +226,7 @@ class SrlVectorEnv(VectorEnv):
         self.dt = cfg["dt"] * cfg["frame_skip"]
         self.metadata = {**type(self).metadata, "render_fps": round(1.0 / self.dt), "autoreset_mode": mode}
         self.autoreset_mode = mode
-        self.single_action_space = spaces.Box(-1.0, 1.0, (16,), np.float32)
+        self.single_action_space = spaces.Box(-1.0, 1.0, (self.driver.action_size,), np.float32)
         self.single_observation_space = spaces.Box(-np.inf, np.inf, (self.driver.core.obs_size,), np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -269,7 +248,7 @@ class SrlVectorEnv(VectorEnv):
             self._np_random, self._np_random_seed = seeding.np_random(int(seed))
         obs = self.driver.reset(seed, stage)
         self._autoreset[:] = False
-        return obs, {}
+        return obs, self.driver.vector_infos()
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         core = self.driver.core
@@ -282,23 +261,23 @@ class SrlVectorEnv(VectorEnv):
             rewards[resetting] = 0.0
             terminated[resetting] = False
             truncated[resetting] = False
-            infos = self.driver.vector_infos(~resetting)
         else:
             obs, rewards, terminated, truncated = core.step(actions)
-            infos = self.driver.vector_infos()
+        # The resetting envs' rows hold their reset infos, as Gymnasium's SyncVectorEnv reports them.
+        infos = self.driver.vector_infos()
         done = terminated | truncated
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
             final_obs = np.full(self.num_envs, None, dtype=object)
             for i in np.flatnonzero(done):
                 final_obs[i] = obs[i].copy()
             # As Gymnasium's SyncVectorEnv: the ending step's info moves to final_info, the reset's
-            # (empty) info takes its place at the top level.
+            # info takes its place at the top level.
             final_info = _select(infos, done)
-            infos = _select(infos, ~done)
-            infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
-            infos["final_info"], infos["_final_info"] = final_info, done.copy()
             self.driver.reset_done(done)
             obs = core.observations()
+            infos = self.driver.vector_infos()
+            infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
+            infos["final_info"], infos["_final_info"] = final_info, done.copy()
         self._autoreset = done.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else self._autoreset
         if self.copy:
             return obs.copy(), rewards.copy(), terminated.copy(), truncated.copy(), infos

@@ -2,8 +2,13 @@
 """Specification sections shared by every SRL Gym env id (composed into each env's docstring).
 
 The observation table below is the Rust core's layout (``env.unwrapped.observation_layout``,
-``env.unwrapped.observation_docs``); ``tests/test_env_api.py`` checks that it is up to date.
+``env.unwrapped.observation_docs``); ``tests/test_env_api.py`` checks that it is up to date. The info
+table is built from the core's ``INFO_FIELDS``.
 """
+
+import textwrap
+
+from srl_gym._core import INFO_FIELDS
 
 ACTION_SPACE = """
     ## Action Space
@@ -68,7 +73,20 @@ OBSERVATION_SPACE = """
     =======  =========================  ==========================================================================
 """
 
-REWARDS = """
+def _info_table() -> str:
+    """``INFO_FIELDS`` as a reStructuredText table (the docs column wrapped)."""
+    rows = [(name, dtype + (f" {shape}" if shape else ""), doc) for name, dtype, shape, doc in INFO_FIELDS]
+    widths = [max(len(r[k]) for r in [*rows, ("key", "dtype (shape)", "")]) for k in range(2)]
+    rule = "    " + "  ".join(["=" * widths[0], "=" * widths[1], "=" * 66])
+    lines = [rule, f"    {'key':<{widths[0]}}  {'dtype (shape)':<{widths[1]}}  meaning", rule]
+    for name, dtype, doc in rows:
+        for k, part in enumerate(textwrap.wrap(doc, 66)):
+            cells = (name, dtype) if k == 0 else ("", "")
+            lines.append(f"    {cells[0]:<{widths[0]}}  {cells[1]:<{widths[1]}}  {part}")
+    return "\n".join([*lines, rule])
+
+
+REWARDS = f"""
     ## Rewards
 
     Staged and dense; the reward is the sum of these terms, each reported (already weighted) in
@@ -84,10 +102,19 @@ REWARDS = """
     - ``success`` [+50]: once, on completing the variant;
     - ``drop`` [-20]: once, when the tube is dropped.
 
-    ``info`` also holds ``stage`` (1..8), ``stage_name``, ``is_success``, ``cost`` (1 on robot–human
-    contact, Safety-Gymnasium style), ``min_human_distance`` (m), ``tracking_error_yz`` (m; only in stages 3-6
-    while the main gripper holds), ``grasp_forces`` ((4, 3) N: right hand, left hand, main gripper, secondary gripper),
-    and ``failure`` / ``error`` only when the episode failed / the simulation diverged.
+    ## Info
+
+    ``info`` has the same keys, dtypes and shapes at ``reset`` and at every step of every id
+    (``srl_gym._core.INFO_FIELDS``). The vector envs hold one array per key (``(N,)``, ``str`` keys as
+    object arrays, ``grasp_forces`` ``(N, 4, 3)``, ``reward_terms`` a dict of ``(N,)`` arrays), each
+    with an all-``True`` ``_key`` mask; the SB3 adapter one such dict per env, plus SB3's
+    ``terminal_observation`` and ``TimeLimit.truncated`` at an episode's end. A value that is not
+    defined is a sentinel, never a missing key: ``failure`` and ``error`` are ``""``,
+    ``tracking_error_yz`` is NaN. At ``reset``: the state's ``stage``, ``stage_name``,
+    ``min_human_distance`` and ``tracking_error_yz``; ``is_success`` False, ``cost`` 0.0, every
+    ``reward_terms`` value 0.0, ``grasp_forces`` zero (no physics step yet), ``failure`` and ``error`` ``""``.
+
+{_info_table()}
 """
 
 ARGUMENTS = """

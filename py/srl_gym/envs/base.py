@@ -30,15 +30,15 @@ CONFIG_KWARGS = (
     "max_joint_delta",
     "tube",
 )
-#: Values of ``control_mode``.
-CONTROL_MODES = ("torque", "joint_delta", "joint_position")
+#: Values of ``control_mode`` (the core's).
+CONTROL_MODES: tuple[str, ...] = _core.CONTROL_MODES
 #: Keywords of the Gymnasium wrapper itself.
 RENDER_KWARGS = ("render_mode", "width", "height", "camera")
 #: Every keyword a single env accepts.
 ALLOWED_KWARGS = CONFIG_KWARGS + RENDER_KWARGS
 
 #: Physics time step (s), the Rust default; frames per second = 1 / (DT * frame_skip).
-DT = 0.002
+DT: float = _core.DT
 #: Seeds handed to the Rust core are drawn from ``[0, SEED_BOUND)`` when ``reset(seed=None)``.
 SEED_BOUND = 2**63
 #: A step limit the core never reaches: the single env leaves truncation to Gymnasium's ``TimeLimit``.
@@ -224,9 +224,12 @@ class SrlEnv(gym.Env[np.ndarray, np.ndarray]):
         super().reset(seed=seed)
         core_seed = seed if seed is not None else int(self.np_random.integers(SEED_BOUND))
         obs = self._core.reset(core_seed, stage)
+        info = self._core.info()
+        if info is None:  # every reset sets it
+            raise _core.InternalError("no info after reset (a bug in srl_gym: please report)")
         if self.render_mode == "human":
             self.render()
-        return obs, {}
+        return obs, info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self._core.step(action)

@@ -49,8 +49,9 @@ pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 pub fn check_rotation(name: &str, r: &Matrix3<f64>) -> Result<Rotation3<f64>> {
     let deviation = (r.transpose() * r - Matrix3::identity()).abs().max();
     let det = r.determinant();
-    // `!(a <= b)` also rejects NaN.
-    if !(deviation <= ROTATION_TOLERANCE) || !(det > 0.0) {
+    // Written so that a NaN (either comparison false) is rejected too.
+    let is_rotation = deviation <= ROTATION_TOLERANCE && det > 0.0;
+    if !is_rotation {
         return Err(Error::InvalidOption {
             name: name.into(),
             value: format!(

@@ -170,7 +170,12 @@ def test_stub_lists_the_runtime_api():
 
     runtime = {name for name in dir(_core) if not name.startswith("_")}
     functions = {node.name for node in stub.body if isinstance(node, ast.FunctionDef)}
-    assert set(classes) | functions == runtime
+    constants = {
+        n.target.id
+        for n in stub.body
+        if isinstance(n, ast.AnnAssign) and isinstance(n.target, ast.Name) and not n.target.id.startswith("_")
+    }
+    assert set(classes) | functions | constants == runtime
     assert (Path(srl_gym.__file__).parent / "py.typed").exists()
 
 

@@ -2,7 +2,7 @@
 
 The Rust twin (``env-core/tests/golden.rs``) pins the core; this one pins what a Python user sees: the
 observation, reward, end flags and the info fields of every step. Info fields that a step does not
-report count as their documented sentinel (``failure``/``error``: ``""``, ``tracking_error_yz``: NaN), so
+report count as their documented sentinel (``failure``/``error``: ``""``, ``tracking_error_yz``: -1.0, hashed as the NaN it once was), so
 adding always-present keys keeps the hashes. Regenerate with ``SRL_GOLDEN_WRITE=1 pytest
 tests/test_golden.py`` only for a change of behaviour, and say why in the commit.
 """
@@ -33,7 +33,8 @@ def _hash_step(h, obs, reward, terminated, truncated, info) -> None:
     h.update(bytes([bool(terminated), bool(truncated)]))
     for key in INFO_KEYS:
         h.update(repr(info[key]).encode())
-    h.update(np.float64(info.get("tracking_error_yz", np.nan)).tobytes())
+    tracking = info.get("tracking_error_yz", np.nan)
+    h.update(np.float64(np.nan if tracking < 0 else tracking).tobytes())  # -1.0: the sentinel
     h.update(np.ascontiguousarray(info["grasp_forces"], dtype=np.float64).tobytes())
     h.update(np.array([info["reward_terms"][k] for k in REWARD_TERMS], dtype=np.float64).tobytes())
     h.update((info.get("failure") or "").encode() + b"\0" + (info.get("error") or "").encode())

@@ -16,12 +16,13 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from . import _core
 from .expert import ExpertPolicy
 
 #: The demo's camera: closer than the default view, from the front right.
 CAMERA = {"target": [-0.4, 0.0, 0.85], "distance": 3.1, "azimuth": -50.0, "elevation": 16.0, "fovy": 48.0}
 
-STAGES = ["squat", "grasp", "stand", "raise", "exchange", "carry", "secure", "install"]
+STAGES = list(_core.STAGE_NAMES)
 
 
 def run_demo(
@@ -67,7 +68,8 @@ def run_demo(
         log["hand"].append(hands[carrying].tolist())
         log["q"].append(q.tolist())
         log["target"].append(target.tolist())
-        log["track"].append(float(info.get("tracking_error_yz", np.nan)))
+        track = float(info["tracking_error_yz"])
+        log["track"].append(track if track >= 0.0 else np.nan)  # -1.0: not tracing
         log["hd"].append(float(info["min_human_distance"]))
         if video and step % every == 0:
             frames.append(env.render())
@@ -107,7 +109,7 @@ def _metrics(base: Any, info: dict, log: dict, policy: ExpertPolicy, wall: float
     plans = policy.experts[0].plans
     return {
         "success": bool(info.get("is_success", False)),
-        "failure": info.get("failure"),
+        "failure": info["failure"] or None,
         "simulated_time_s": round(float(t[-1]), 3),
         "wall_time_s": round(wall, 3),
         "steps": len(t),

@@ -25,7 +25,7 @@ import numpy as np
 from . import _core
 
 METHODS = ("gd_rrt_connect", "rrt_connect", "hybrid_rrt")
-AVATARS = ("standing", "squatting")
+AVATARS = _core.AVATAR_POSES
 _OBSTACLE_KEYS = {
     "box": {"center", "half_extents"},
     "sphere": {"center", "radius"},

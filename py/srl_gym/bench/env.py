@@ -57,7 +57,7 @@ def rate(step: Callable[[], int], min_time: float) -> float:
 def core_rate(frame_skip: int, min_time: float) -> float:
     env = _core.Env("assembly", json.dumps({"frame_skip": frame_skip, "max_episode_steps": 2**53}))
     env.reset(0)
-    action = np.zeros(16, np.float32)
+    action = np.zeros(_core.ACTION_SIZE, np.float32)
     seed = [0]
 
     def step() -> int:
@@ -73,7 +73,7 @@ def core_rate(frame_skip: int, min_time: float) -> float:
 def gym_rate(mode: str, min_time: float) -> float:
     env = gym.make(ENV_ID, control_mode=mode)
     env.reset(seed=0)
-    actions = 0.1 * np.random.default_rng(0).uniform(-1, 1, (256, 16)).astype(np.float32)
+    actions = 0.1 * np.random.default_rng(0).uniform(-1, 1, (256, _core.ACTION_SIZE)).astype(np.float32)
 
     def step() -> int:
         for a in actions:
@@ -88,7 +88,7 @@ def gym_rate(mode: str, min_time: float) -> float:
 def vector_rate(n: int, threads: int, min_time: float) -> float:
     venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point", threads=threads)
     venv.reset(seed=0)
-    actions = np.zeros((n, 16), np.float32)
+    actions = np.zeros((n, _core.ACTION_SIZE), np.float32)
 
     def step() -> int:
         for _ in range(20):
@@ -105,7 +105,7 @@ def sb3_rate(n: int, threads: int, min_time: float) -> float | None:
         return None
     venv = make_vec_env(ENV_ID, n_envs=n, threads=threads)
     venv.reset()
-    actions = np.zeros((n, 16), np.float32)
+    actions = np.zeros((n, _core.ACTION_SIZE), np.float32)
 
     def step() -> int:
         for _ in range(20):
@@ -126,7 +126,7 @@ def memory_per_env(n: int = 64) -> float | None:
     before = rss_bytes()
     batch = _core.BatchEnv("assembly", "{}", n, 1)
     batch.reset(0)
-    batch.step(np.zeros((n, 16), np.float32))
+    batch.step(np.zeros((n, _core.ACTION_SIZE), np.float32))
     growth = rss_bytes() - before
     del batch
     return growth / n

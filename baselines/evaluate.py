@@ -34,9 +34,16 @@ def label_of(policy: str) -> str:
     return "sac" if "sac" in name else "ppo" if "ppo" in name else "model"
 
 
-def run(policy: str, env_id: str, episodes: int = 20, seed: int = EVAL_SEED, label: str | None = None,
-        train_seed: int | None = None, json_path: str | os.PathLike[str] | None = None,
-        **env_kwargs: Any) -> dict[str, Any]:
+def run(
+    policy: str,
+    env_id: str,
+    episodes: int = 20,
+    seed: int = EVAL_SEED,
+    label: str | None = None,
+    train_seed: int | None = None,
+    json_path: str | os.PathLike[str] | None = None,
+    **env_kwargs: Any,
+) -> dict[str, Any]:
     """Evaluates and returns ``{"summary", "episodes"}``; writes it to ``json_path`` if given."""
     import torch
 
@@ -68,8 +75,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, default=20)
     p.add_argument("--seed", type=int, default=EVAL_SEED, help="first evaluation seed")
     p.add_argument("--label", default=None, help="name in the table (default: expert/random/ppo/sac)")
-    p.add_argument("--train-seed", type=int, default=None,
-                   help="training seed (default: from the run's config.json)")
+    p.add_argument(
+        "--train-seed", type=int, default=None, help="training seed (default: from the run's config.json)"
+    )
     p.add_argument("--control-mode", default=None, help="env control_mode (default: the env's, joint_delta)")
     p.add_argument("--json", default=None, help="write the result here")
     a = p.parse_args(argv)

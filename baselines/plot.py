@@ -65,8 +65,12 @@ def plot(runs: list[tuple[str, str, Path]], out: Path) -> list[Path]:
             style = "--" if name.startswith("sac") else ":" if "shaped" in name else "-"
             ax1.plot(d["timesteps"], d["success_rate"], style, label=name)
             ax2.plot(d["timesteps"], d["mean_return"], style, label=name)
-        ax1.set(xlabel="timesteps", ylabel="success rate (last 20 episodes)", ylim=(-0.05, 1.05),
-                title=f"{env}: success rate")
+        ax1.set(
+            xlabel="timesteps",
+            ylabel="success rate (last 20 episodes)",
+            ylim=(-0.05, 1.05),
+            title=f"{env}: success rate",
+        )
         ax2.set(xlabel="timesteps", ylabel="mean return (last 20 episodes)", title=f"{env}: return")
         for ax in (ax1, ax2):
             ax.grid(alpha=0.3)
@@ -81,8 +85,9 @@ def plot(runs: list[tuple[str, str, Path]], out: Path) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--runs", default="baselines/runs",
-                   help="folder of run directories (or of progress_*.csv)")
+    p.add_argument(
+        "--runs", default="baselines/runs", help="folder of run directories (or of progress_*.csv)"
+    )
     p.add_argument("--out", default="baselines/results")
     a = p.parse_args(argv)
     root, out = Path(a.runs), Path(a.out)

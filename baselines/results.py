@@ -43,9 +43,11 @@ def table(evals: list[dict]) -> str:
         env = k[0].split("/")[-1].split("-")[0]
         return (ENV_ORDER.index(env) if env in ENV_ORDER else 99, ORDER.get(k[1], 9))
 
-    lines = ["| env | policy | seeds | episodes | success rate (%) | return | episode length (steps) | "
-             "y–z error, largest / median (mm) | robot–human contacts | failures |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| env | policy | seeds | episodes | success rate (%) | return | episode length (steps) | "
+        "y–z error, largest / median (mm) | robot–human contacts | failures |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for k in sorted(groups, key=key):
         env, label = k
         es = groups[k]
@@ -95,8 +97,11 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--results", default="baselines/results")
     p.add_argument("--out", default="baselines/results/table.md")
-    p.add_argument("--readme", default=None,
-                   help="also put the table between <!-- table:start --> and <!-- table:end --> here")
+    p.add_argument(
+        "--readme",
+        default=None,
+        help="also put the table between <!-- table:start --> and <!-- table:end --> here",
+    )
     a = p.parse_args(argv)
     md = table(load(Path(a.results))) + NOTES
     Path(a.out).write_text(md)

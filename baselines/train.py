@@ -84,8 +84,9 @@ def shape(venv, cfg: dict[str, Any]):
     return venv
 
 
-def make_callbacks(out: Path, n_envs: int, wall_minutes: float | None, cfg: dict[str, Any], total: int,
-                   progress: bool):
+def make_callbacks(
+    out: Path, n_envs: int, wall_minutes: float | None, cfg: dict[str, Any], total: int, progress: bool
+):
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
 
     class CsvLogCallback(BaseCallback):
@@ -128,9 +129,16 @@ def make_callbacks(out: Path, n_envs: int, wall_minutes: float | None, cfg: dict
                 return
             self.last_written = self.num_timesteps
             mean = lambda d: (sum(d) / len(d)) if d else float("nan")  # noqa: E731
-            self.writer.writerow([self.num_timesteps, f"{time.perf_counter() - self.t0:.1f}", self.episodes,
-                                  f"{mean(self.returns):.4f}", f"{mean(self.successes):.3f}",
-                                  f"{mean(self.lengths):.1f}"])
+            self.writer.writerow(
+                [
+                    self.num_timesteps,
+                    f"{time.perf_counter() - self.t0:.1f}",
+                    self.episodes,
+                    f"{mean(self.returns):.4f}",
+                    f"{mean(self.successes):.3f}",
+                    f"{mean(self.lengths):.1f}",
+                ]
+            )
             self.file.flush()
 
         def _on_training_end(self) -> None:
@@ -180,9 +188,16 @@ def make_callbacks(out: Path, n_envs: int, wall_minutes: float | None, cfg: dict
     return CallbackList(cbs)
 
 
-def train(algo: str, env_id: str, seed: int, timesteps: int, out: str | os.PathLike[str],
-          config: str | os.PathLike[str] | None = None, wall_minutes: float | None = None,
-          progress: bool = True) -> dict[str, Any]:
+def train(
+    algo: str,
+    env_id: str,
+    seed: int,
+    timesteps: int,
+    out: str | os.PathLike[str],
+    config: str | os.PathLike[str] | None = None,
+    wall_minutes: float | None = None,
+    progress: bool = True,
+) -> dict[str, Any]:
     """Trains and saves ``out/final_model.zip``; returns a small summary dict (also ``out/train.json``)."""
     import torch
     from stable_baselines3 import PPO, SAC
@@ -202,17 +217,30 @@ def train(algo: str, env_id: str, seed: int, timesteps: int, out: str | os.PathL
     if "net_arch" in hp:  # shorthand
         hp.setdefault("policy_kwargs", {})["net_arch"] = hp.pop("net_arch")
     model = cls("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **hp)
-    resolved = {"algo": algo, "env": env_id, "seed": seed, "timesteps": timesteps,
-                "wall_minutes": wall_minutes, "config_file": str(cfg_path), **cfg}
+    resolved = {
+        "algo": algo,
+        "env": env_id,
+        "seed": seed,
+        "timesteps": timesteps,
+        "wall_minutes": wall_minutes,
+        "config_file": str(cfg_path),
+        **cfg,
+    }
     (out / "config.json").write_text(json.dumps(resolved, indent=2))
     callbacks = make_callbacks(out, n_envs, wall_minutes, cfg, timesteps, progress)
     t0 = time.perf_counter()
     model.learn(total_timesteps=timesteps, callback=callbacks)
     wall = time.perf_counter() - t0
     model.save(out / "final_model.zip")
-    summary = {"algo": algo, "env": env_id, "seed": seed, "timesteps": int(model.num_timesteps),
-               "wall_s": round(wall, 1), "steps_per_s": round(model.num_timesteps / wall, 1),
-               "model": str(out / "final_model.zip")}
+    summary = {
+        "algo": algo,
+        "env": env_id,
+        "seed": seed,
+        "timesteps": int(model.num_timesteps),
+        "wall_s": round(wall, 1),
+        "steps_per_s": round(model.num_timesteps / wall, 1),
+        "model": str(out / "final_model.zip"),
+    }
     (out / "train.json").write_text(json.dumps(summary, indent=2))
     venv.close()
     return summary

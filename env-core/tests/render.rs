@@ -1,5 +1,5 @@
 //! The software renderer: projection, occlusion, clipping, determinism, silhouettes, allocation, and a
-//! sample image written to `/tmp/render_test.png` for a human to look at.
+//! sample PNG written under the test target folder (`CARGO_TARGET_TMPDIR`), decoded back and checked.
 
 use env_core::render::{
     demo_scene, encode_png, write_png, Camera, RenderOptions, Renderer, Scene, Shape,
@@ -410,34 +410,149 @@ fn steady_state_frames_do_not_allocate() {
     );
 }
 
-/// Writes `/tmp/render_test.png` (the demo scene, third-person view, plus a few test primitives) so a
-/// person can look at it.
+/// Reads an 8-bit RGB PNG as [`encode_png`] writes it (stored deflate blocks, filter 0 on every row),
+/// checking the signature, every chunk's CRC-32, the header and the Adler-32: `(width, height, rgb)`.
+fn decode_png(png: &[u8]) -> (u32, u32, Vec<u8>) {
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut c = 0xFFFF_FFFFu32;
+        for &b in bytes {
+            c ^= u32::from(b);
+            for _ in 0..8 {
+                c = if c & 1 != 0 {
+                    0xEDB8_8320 ^ (c >> 1)
+                } else {
+                    c >> 1
+                };
+            }
+        }
+        !c
+    }
+    let be32 = |b: &[u8]| u32::from_be_bytes([b[0], b[1], b[2], b[3]]);
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
+    let (mut header, mut zlib, mut pos) = (Vec::new(), Vec::new(), 8);
+    loop {
+        let len = be32(&png[pos..]) as usize;
+        let (kind, data) = (&png[pos + 4..pos + 8], &png[pos + 8..pos + 8 + len]);
+        let crc = be32(&png[pos + 8 + len..]);
+        assert_eq!(
+            crc,
+            crc32(&png[pos + 4..pos + 8 + len]),
+            "CRC of chunk {kind:?}"
+        );
+        pos += 12 + len;
+        match kind {
+            b"IHDR" => header = data.to_vec(),
+            b"IDAT" => zlib.extend_from_slice(data),
+            b"IEND" => break,
+            _ => {}
+        }
+    }
+    assert_eq!(pos, png.len(), "nothing after IEND");
+    let (width, height) = (be32(&header), be32(&header[4..]));
+    assert_eq!(
+        &header[8..],
+        &[8, 2, 0, 0, 0],
+        "8-bit RGB, deflate, no interlace"
+    );
+    assert_eq!(zlib[0] & 0x0F, 8, "zlib method: deflate");
+    assert_eq!(
+        (u16::from(zlib[0]) << 8 | u16::from(zlib[1])) % 31,
+        0,
+        "zlib check bits"
+    );
+    let (mut raw, mut at) = (Vec::new(), 2);
+    loop {
+        assert_eq!(zlib[at] & 0b110, 0, "stored deflate block");
+        let n = u16::from_le_bytes([zlib[at + 1], zlib[at + 2]]);
+        assert_eq!(!n, u16::from_le_bytes([zlib[at + 3], zlib[at + 4]]), "NLEN");
+        raw.extend_from_slice(&zlib[at + 5..at + 5 + n as usize]);
+        let last = zlib[at] & 1 == 1;
+        at += 5 + n as usize;
+        if last {
+            break;
+        }
+    }
+    let (mut a, mut b) = (1u32, 0u32);
+    for &x in &raw {
+        a = (a + u32::from(x)) % 65_521;
+        b = (b + a) % 65_521;
+    }
+    assert_eq!(be32(&zlib[at..]), (b << 16) | a, "Adler-32");
+    let row = width as usize * 3;
+    assert_eq!(raw.len(), (row + 1) * height as usize);
+    let mut rgb = Vec::with_capacity(row * height as usize);
+    for line in raw.chunks_exact(row + 1) {
+        assert_eq!(line[0], 0, "filter type None");
+        rgb.extend_from_slice(&line[1..]);
+    }
+    (width, height, rgb)
+}
+
+/// Writes `render_sample.png` under the test target folder (the demo scene, third-person view, plus a
+/// green ball, a purple box and a yellow capsule), so a person can look at it; reads the file back and
+/// checks that it holds exactly the rendered pixels and that each added item shows its colour where it
+/// projects.
 #[test]
-fn writes_a_sample_image() {
+fn writes_a_sample_image_that_decodes_to_the_rendered_pixels() {
     let (w, h) = (480, 480);
     let camera = Camera::default_third_person(w, h);
     let mut scene = Scene::new();
     demo_scene(&mut scene);
-    scene.sphere(Point3::new(0.8, 0.7, 0.25), 0.25, [90, 170, 90]);
+    let ball = Point3::new(0.8, 0.7, 0.25);
+    let box_centre = Vector3::new(-1.2, 0.8, 0.2);
+    let (capsule_a, capsule_b) = (Point3::new(0.9, -0.9, 0.1), Point3::new(0.3, -0.9, 0.6));
+    let first_added = scene.len();
+    scene.sphere(ball, 0.25, [90, 170, 90]);
     scene.cuboid(
-        Isometry3::new(Vector3::new(-1.2, 0.8, 0.2), Vector3::new(0.0, 0.0, 0.5)),
+        Isometry3::new(box_centre, Vector3::new(0.0, 0.0, 0.5)),
         Vector3::new(0.2, 0.3, 0.2),
         [150, 90, 170],
     );
-    scene.capsule(
-        Point3::new(0.9, -0.9, 0.1),
-        Point3::new(0.3, -0.9, 0.6),
-        0.1,
-        [200, 190, 80],
-    );
+    scene.capsule(capsule_a, capsule_b, 0.1, [200, 190, 80]);
     let mut renderer = Renderer::new(w, h);
-    let rgb = renderer.render(&camera, &scene);
-    write_png("/tmp/render_test.png", w, h, rgb).unwrap();
-    let png = encode_png(w, h, rgb).unwrap();
-    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let rgb = renderer.render(&camera, &scene).to_vec();
+    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("render_sample.png");
+    write_png(&path, w, h, &rgb).unwrap();
+
+    let file = std::fs::read(&path).unwrap();
+    assert_eq!(file, encode_png(w, h, &rgb).unwrap());
+    let (dw, dh, decoded) = decode_png(&file);
+    assert_eq!((dw, dh), (w, h));
+    assert!(decoded == rgb, "the file decodes to the rendered pixels");
+
+    // Each added item is the one seen at its projected centre, in its own hue (shading only scales it).
+    let capsule_mid = Point3::from((capsule_a.coords + capsule_b.coords) / 2.0);
+    let hues: [(Point3<f64>, &str, fn([u8; 3]) -> bool); 3] = [
+        (ball, "green", |c| c[1] > c[0] + 30 && c[1] > c[2] + 30),
+        (Point3::from(box_centre), "purple", |c| {
+            c[0] > c[1] + 20 && c[2] > c[1] + 20
+        }),
+        (capsule_mid, "yellow", |c| {
+            c[0] > c[2] + 40 && c[1] > c[2] + 40
+        }),
+    ];
+    for (k, (centre, name, hue)) in hues.into_iter().enumerate() {
+        let q = camera.project(&centre).expect("in front of the camera");
+        let (x, y) = (q.x as u32, q.y as u32);
+        assert_eq!(
+            renderer.item_at(x, y),
+            Some(first_added + k),
+            "{name} item at ({x}, {y})"
+        );
+        let c = pixel(&decoded, w, x, y);
+        assert!(hue(c), "{name} at ({x}, {y}), got {c:?}");
+    }
+    // The view's top corners are sky (bluish, nothing drawn).
+    for x in [0, w - 1] {
+        let c = pixel(&decoded, w, x, 0);
+        assert!(
+            c[2] > c[0] && renderer.item_at(x, 0).is_none(),
+            "sky at ({x}, 0), got {c:?}"
+        );
+    }
 }
 
-/// Debug views of the sample scene (top, side) at `/tmp/render_view_*.png`.
+/// Debug views of the sample scene (top, side, back): `render_view_*.png` under the test target folder.
 #[test]
 #[ignore]
 fn writes_debug_views() {
@@ -467,6 +582,8 @@ fn writes_debug_views() {
         ),
     ] {
         let rgb = renderer.render(&camera, &scene);
-        write_png(format!("/tmp/render_view_{name}.png"), w, h, rgb).unwrap();
+        let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("render_view_{name}.png"));
+        write_png(path, w, h, rgb).unwrap();
     }
 }

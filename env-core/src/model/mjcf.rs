@@ -7,8 +7,8 @@
 //! eigen-decomposition), the collision capsules as non-colliding geoms, a site at the tool centre
 //! point and one unit-gear motor per joint. There is no armature, damping, friction or mesh, so
 //! MuJoCo's `M(q)`, `qfrc_bias` and `qacc` are directly comparable with
-//! [`crba`](crate::dynamics::crba), [`bias_forces`](crate::dynamics::bias_forces) and
-//! [`aba`](crate::dynamics::aba) (with zero armature). Each MJCF body frame is the URDF link frame.
+//! [`crba`](crate::dynamics::crba()), [`bias_forces`](crate::dynamics::bias_forces) and
+//! [`aba`](crate::dynamics::aba()) (with zero armature). Each MJCF body frame is the URDF link frame.
 //!
 //! Format reference: MuJoCo XML reference, <https://mujoco.readthedocs.io/en/stable/XMLreference.html>.
 

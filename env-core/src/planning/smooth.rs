@@ -140,7 +140,7 @@ impl SmoothPath {
 /// Rounds the corners of a collision-free path with re-checked quadratic Bézier blends.
 ///
 /// # Arguments
-/// * `path` – flat waypoints `(len x dim)` whose edges are collision-free (e.g. after [`super::shortcut`]).
+/// * `path` – flat waypoints `(len x dim)` whose edges are collision-free (e.g. after [`super::shortcut()`]).
 /// * `dim` – configuration dimension.
 /// * `max_blend_distance` – largest blend distance `d` (radians); 0 leaves every corner sharp.
 /// * `halvings` – how many times a colliding blend's `d` is halved before the corner is left sharp.

@@ -121,7 +121,7 @@ impl Trajectory {
     /// Times a blended path as fast as the limits allow.
     ///
     /// # Arguments
-    /// * `path` – the geometric path (see [`super::smooth`], or [`SmoothPath::from_waypoints`] for sharp
+    /// * `path` – the geometric path (see [`super::smooth()`], or [`SmoothPath::from_waypoints`] for sharp
     ///   corners), at least one point.
     /// * `max_velocity` – per-joint speed limits `(dim)`, finite, > 0 (rad/s).
     /// * `max_acceleration` – per-joint acceleration limits `(dim)`, finite, > 0 (rad/s²).

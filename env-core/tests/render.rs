@@ -522,7 +522,8 @@ fn writes_a_sample_image_that_decodes_to_the_rendered_pixels() {
 
     // Each added item is the one seen at its projected centre, in its own hue (shading only scales it).
     let capsule_mid = Point3::from((capsule_a.coords + capsule_b.coords) / 2.0);
-    let hues: [(Point3<f64>, &str, fn([u8; 3]) -> bool); 3] = [
+    type HueTest = fn([u8; 3]) -> bool;
+    let hues: [(Point3<f64>, &str, HueTest); 3] = [
         (ball, "green", |c| c[1] > c[0] + 30 && c[1] > c[2] + 30),
         (Point3::from(box_centre), "purple", |c| {
             c[0] > c[1] + 20 && c[2] > c[1] + 20

@@ -3,6 +3,8 @@ bad inputs, rendering, the spec docstrings."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -264,9 +266,58 @@ def test_stub_lists_env_and_batch_api() -> None:
         assert declared == runtime, name
 
 
-def test_cli_bench_env_help(capsys: pytest.CaptureFixture[str]) -> None:
+def _strict_json(text: str) -> dict:
+    """Parses RFC 8259 JSON: ``NaN``/``Infinity`` (which Python's json writes by default) raise."""
+    import json
+
+    def reject(constant: str) -> None:
+        raise ValueError(f"not valid JSON: {constant}")
+
+    return json.loads(text, parse_constant=reject)
+
+
+def test_cli_bench_env_measures_throughput_and_writes_json(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``srl-gym bench env --json FILE`` prints the throughput table and writes the same rows as JSON."""
     from srl_gym.cli import main
 
-    with pytest.raises(SystemExit) as info:
-        main(["bench", "env", "--help"])
-    assert info.value.code == 0 and "--json" in capsys.readouterr().out
+    out = tmp_path / "bench" / "env.json"
+    assert main(["bench", "env", "--min-time", "0.001", "--json", str(out)]) == 0
+    printed = capsys.readouterr().out
+    result = _strict_json(out.read_text())
+    assert result["benchmark"] == "env" and result["srl_gym"] == srl_gym.__version__
+    rows = {r["name"]: r for r in result["rows"]}
+    core, gymnasium, sb3 = "core env.step, frame_skip 1", "gymnasium env.step, joint_delta", "SB3 adapter N=8"
+    for name in (core, gymnasium, f"{sb3}, threads=2"):
+        assert rows[name]["unit"].endswith("steps/s") and rows[name]["value"] > 100, rows[name]
+    assert all(r["name"] in printed for r in result["rows"])
+
+
+def test_cli_evaluate_runs_the_episodes_and_writes_json(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``srl-gym evaluate --episodes N --json FILE`` runs N seeded episodes and writes one row each plus a
+    summary that agrees with them."""
+    from srl_gym.cli import main
+
+    out = tmp_path / "eval.json"
+    argv = ["evaluate", "--policy", "random", "--env", "srl_gym/Trace-v0", "--episodes", "2", "--seed", "5"]
+    assert main([*argv, "--json", str(out)]) == 0
+    assert "random on srl_gym/Trace-v0, 2 episodes" in capsys.readouterr().out
+    result = _strict_json(out.read_text())
+    rows, summary = result["episodes"], result["summary"]
+    assert [r["seed"] for r in rows] == [5, 6]
+    assert (summary["policy"], summary["env"], summary["episodes"]) == ("random", "srl_gym/Trace-v0", 2)
+    assert summary["success_rate"] == np.mean([r["success"] for r in rows])
+    assert np.isclose(summary["return_mean"], np.mean([r["return"] for r in rows]))
+    assert summary["length_mean"] == np.mean([r["length"] for r in rows]) > 0
+    assert summary["robot_human_contacts"] == sum(r["robot_human_contacts"] for r in rows)
+    # Replaying seed 5 with the same random actions gives the same return: the episodes are the seeded ones.
+    env = gym.make("srl_gym/Trace-v0")
+    env.reset(seed=5)
+    rng, ret, done = np.random.default_rng(5), 0.0, False
+    while not done:
+        _, reward, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 16).astype(np.float32))
+        ret, done = ret + float(reward), terminated or truncated
+    assert ret == rows[0]["return"]

@@ -174,10 +174,26 @@ def test_stub_lists_the_runtime_api():
     assert (Path(srl_gym.__file__).parent / "py.typed").exists()
 
 
-def test_cli_help(capsys):
+def test_cli_bench_dynamics_times_every_engine_and_writes_json(tmp_path: Path, capsys):
+    """``srl-gym bench dynamics`` does what its help says: times FK/Jacobian/M/RNEA/ABA in srl_gym and in
+    MuJoCo and Pinocchio (those installed), prints the table and writes ``--json FILE``."""
+    import importlib.util
+    import json
+
     from srl_gym.cli import main
 
-    with pytest.raises(SystemExit) as info:
-        main(["bench", "dynamics", "--help"])
-    assert info.value.code == 0
-    assert "--json" in capsys.readouterr().out
+    out = tmp_path / "bench" / "dynamics.json"
+    argv = ["bench", "dynamics", "--states", "2", "--repeats", "1", "--min-time", "0.0001"]
+    assert main([*argv, "--json", str(out), "--target-dir", str(tmp_path / "no-criterion")]) == 0
+    printed = capsys.readouterr().out
+    result = json.loads(out.read_text())
+    assert result["benchmark"] == "dynamics" and (result["states"], result["repeats"]) == (2, 1)
+    installed = {"MuJoCo": "mujoco", "Pinocchio": "pinocchio"}
+    engines = ["srl_gym"] + [e for e, m in installed.items() if importlib.util.find_spec(m)]
+    assert set(result["results"]) == {"srl_gym", *installed}
+    for engine in engines:
+        times = result["results"][engine]
+        assert list(times) == ["FK", "Jacobian", "M(q)", "RNEA", "ABA"], engine
+        assert all(0 < t < 1e-2 for t in times.values()), (engine, times)
+        assert f"{engine} (µs)" in printed
+    assert result["versions"]["srl_gym"] == srl_gym.__version__

@@ -50,11 +50,29 @@ def test_vecenv_api() -> None:
     venv.close()
 
 
-def test_ppo_2048_steps() -> None:
+def test_ppo_2048_steps(tmp_path) -> None:
+    """2,048 PPO steps on the adapter train the policy (finite losses, every layer updated, the actions on
+    fixed observations move) and a saved model loads back to the same deterministic actions."""
+    import torch
+
     venv = make_vec_env("srl_gym/Reach-v0", n_envs=4, seed=0, threads=2)
     model = PPO("MlpPolicy", venv, n_steps=512, batch_size=256, n_epochs=1, seed=0, device="cpu")
+    probe = np.stack([venv.observation_space.sample() for _ in range(8)])
+    before = {k: v.clone() for k, v in model.policy.state_dict().items()}
+    actions_before = model.predict(probe, deterministic=True)[0]
     model.learn(2048)
-    assert model.num_timesteps >= 2048
+    assert model.num_timesteps == 2048
+    logged = model.logger.name_to_value
+    for key in ("train/value_loss", "train/policy_gradient_loss", "train/entropy_loss", "train/approx_kl"):
+        assert np.isfinite(logged[key]), (key, logged[key])
+    after = model.policy.state_dict()
+    unchanged = [k for k, v in before.items() if k.endswith("weight") and torch.equal(v, after[k])]
+    assert not unchanged, f"not updated by training: {unchanged}"
+    actions = model.predict(probe, deterministic=True)[0]
+    assert not np.allclose(actions, actions_before, atol=1e-4)
+    model.save(tmp_path / "ppo_reach")
+    loaded = PPO.load(tmp_path / "ppo_reach", device="cpu")
+    np.testing.assert_array_equal(loaded.predict(probe, deterministic=True)[0], actions)
 
 
 def test_evaluate_policy_zero_and_random() -> None:

@@ -1,7 +1,7 @@
 //! `srl_gym._core`: the thin PyO3 binding of `srl-env-core` (private; use the `srl_gym` package).
 //!
 //! One file per bound concept: [`gen3`] (the arm model and its rigid-body algorithms); [`spec`] (what
-//! [`env`] (one environment) and [`batch`] (N environments stepped in parallel) share: sizes, layout,
+//! [`env`](mod@env) (one environment) and [`batch`] (N environments stepped in parallel) share: sizes, layout,
 //! configuration); [`info`] (the keys of a step's info, declared once); [`render`] (frames and
 //! cameras); [`expert`] (the expert, planning queries, the planner benchmark); [`constants`] (the
 //! core's names and sizes as module attributes); [`shared`] (every call into env-core: GIL released,

@@ -64,8 +64,12 @@ def test_sb3_checker(env_id: str, mode: str) -> None:
 
 
 def test_registered_ids_and_spaces() -> None:
-    steps = {"srl_gym/Assembly-v0": 4000, "srl_gym/Reach-v0": 600, "srl_gym/Trace-v0": 1800,
-             "srl_gym/Secure-v0": 600}
+    steps = {
+        "srl_gym/Assembly-v0": 4000,
+        "srl_gym/Reach-v0": 600,
+        "srl_gym/Trace-v0": 1800,
+        "srl_gym/Secure-v0": 600,
+    }
     for env_id, n in steps.items():
         env = gym.make(env_id)
         assert env.spec.max_episode_steps == n
@@ -144,8 +148,10 @@ def _rollout(env: gym.Env, seed: int, n: int) -> list:
 
 def _same(a: list, b: list) -> bool:
     return len(a) == len(b) and all(
-        np.array_equal(x, y) if isinstance(x, np.ndarray) else
-        all(np.array_equal(u, v) for u, v in zip(x, y, strict=False)) for x, y in zip(a, b, strict=False)
+        np.array_equal(x, y)
+        if isinstance(x, np.ndarray)
+        else all(np.array_equal(u, v) for u, v in zip(x, y, strict=False))
+        for x, y in zip(a, b, strict=False)
     )
 
 
@@ -230,8 +236,14 @@ def test_bad_kwargs() -> None:
         gym.make("srl_gym/Reach-v0", randomization={"wobble": 1})
     with pytest.raises(ValueError, match="render_mode"):
         gym.make("srl_gym/Reach-v0", render_mode="video")
-    env = gym.make("srl_gym/Reach-v0", randomize=False, reward_weights={"progress": 1.0},
-                   tube={"mass": 2.0}, frame_skip=5, terminate_on_contact=False)
+    env = gym.make(
+        "srl_gym/Reach-v0",
+        randomize=False,
+        reward_weights={"progress": 1.0},
+        tube={"mass": 2.0},
+        frame_skip=5,
+        terminate_on_contact=False,
+    )
     cfg = env.unwrapped.config
     assert not cfg["randomization"]["enabled"] and cfg["reward"]["progress"] == 1.0
     assert cfg["tube"]["mass"] == 2.0 and cfg["tube"]["length"] == 2.5
@@ -264,8 +276,13 @@ def test_render_rgb_array() -> None:
     frame = env.render()
     assert frame.shape == (480, 480, 3) and frame.dtype == np.uint8
     assert frame.std() > 5 and len(np.unique(frame.reshape(-1, 3), axis=0)) > 50
-    orbit = gym.make("srl_gym/Assembly-v0", render_mode="rgb_array", width=96, height=64,
-                     camera={"distance": 5.0, "azimuth": 90.0, "elevation": 20.0})
+    orbit = gym.make(
+        "srl_gym/Assembly-v0",
+        render_mode="rgb_array",
+        width=96,
+        height=64,
+        camera={"distance": 5.0, "azimuth": 90.0, "elevation": 20.0},
+    )
     orbit.reset(seed=0)
     assert orbit.render().shape == (64, 96, 3)
     bad = gym.make("srl_gym/Assembly-v0", render_mode="rgb_array", camera={"zoom": 2})
@@ -299,12 +316,20 @@ def test_docstrings_are_specs() -> None:
     table = base.observation_table(env.observation_layout, env.observation_docs)
     for cls, _ in ENV_IDS.values():
         doc = cls.__doc__
-        for section in ("Description", "Action Space", "Observation Space", "Rewards", "Starting State",
-                        "Episode End", "Arguments", "Version History"):
+        for section in (
+            "Description",
+            "Action Space",
+            "Observation Space",
+            "Rewards",
+            "Starting State",
+            "Episode End",
+            "Arguments",
+            "Version History",
+        ):
             assert f"## {section}" in doc, (cls, section)
         assert "\n".join(line.strip() for line in table.splitlines()) in "\n".join(
-            line.strip() for line in doc.splitlines())
-
+            line.strip() for line in doc.splitlines()
+        )
 
 
 def test_state_round_trip_right_after_reset() -> None:

@@ -2,9 +2,10 @@
 
 The Rust twin (``env-core/tests/golden.rs``) pins the core; this one pins what a Python user sees: the
 observation, reward, end flags and the info fields of every step. Info fields that a step does not
-report count as their documented sentinel (``failure``/``error``: ``""``, ``tracking_error_yz``: -1.0, hashed as the NaN it once was), so
-adding always-present keys keeps the hashes. Regenerate with ``SRL_GOLDEN_WRITE=1 pytest
-tests/test_golden.py`` only for a change of behaviour, and say why in the commit.
+report count as their documented sentinel (``failure``/``error``: ``""``; ``tracking_error_yz``: -1.0,
+hashed as the NaN it was before the sentinel existed), so adding always-present keys keeps the hashes.
+Regenerate with ``SRL_GOLDEN_WRITE=1 pytest tests/test_golden.py`` only for a change of behaviour, and
+say why in the commit.
 """
 
 from __future__ import annotations

@@ -21,8 +21,14 @@ LIMIT = 12  # a short time limit so that autoresets happen within the test
 
 
 def make_vec(n: int, threads: int, env_id: str = "srl_gym/Reach-v0", **kw) -> SrlVectorEnv:
-    return gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", threads=threads,
-                        max_episode_steps=LIMIT, **kw)
+    return gym.make_vec(
+        env_id,
+        num_envs=n,
+        vectorization_mode="vector_entry_point",
+        threads=threads,
+        max_episode_steps=LIMIT,
+        **kw,
+    )
 
 
 def actions_for(steps: int, n: int, seed: int = 0) -> np.ndarray:
@@ -37,8 +43,10 @@ def check_vector_info(infos: dict, n: int) -> None:
         assert infos["_" + name].dtype == np.bool_ and infos["_" + name].all(), name
         if name == "reward_terms":
             assert list(infos[name]) == [k for t in _core.REWARD_TERMS for k in (t, "_" + t)]
-            assert all(infos[name][t].shape == (n,) and infos[name][t].dtype == np.float64
-                       for t in _core.REWARD_TERMS)
+            assert all(
+                infos[name][t].shape == (n,) and infos[name][t].dtype == np.float64
+                for t in _core.REWARD_TERMS
+            )
         else:
             assert infos[name].shape == (n, *shape) and infos[name].dtype == COLUMN_DTYPES[dtype], name
     check_info(row(infos, 0))
@@ -61,8 +69,12 @@ def row(infos: dict, i: int) -> dict:
 def same_info(a: dict, b: dict) -> bool:
     """Equal infos, NaN equal to NaN."""
     return a.keys() == b.keys() and all(
-        same_info(a[k], b[k]) if isinstance(a[k], dict) else np.array_equal(a[k], b[k], equal_nan=True)
-        if isinstance(a[k], np.ndarray | float) else a[k] == b[k] for k in a
+        same_info(a[k], b[k])
+        if isinstance(a[k], dict)
+        else np.array_equal(a[k], b[k], equal_nan=True)
+        if isinstance(a[k], np.ndarray | float)
+        else a[k] == b[k]
+        for k in a
     )
 
 

@@ -220,9 +220,7 @@ class BatchEnv(EnvSpec):
     """N environments stepped in parallel: ``BatchEnv(task, overrides_json, num_envs, threads)``; env ``i``
     is reset with ``seed + i``."""
 
-    def __new__(
-        cls, task: str, overrides_json: str = "{}", num_envs: int = 1, threads: int = 1
-    ) -> Self: ...
+    def __new__(cls, task: str, overrides_json: str = "{}", num_envs: int = 1, threads: int = 1) -> Self: ...
     @property
     def num_envs(self) -> int: ...
     @property

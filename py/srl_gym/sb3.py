@@ -71,8 +71,10 @@ class SrlVecEnv(VecEnv):
         super().__init__(self.num_envs, observation_space, action_space)
         self.observation_layout: dict[str, tuple[int, int]] = self.core.observation_layout
         self.config = self.driver.config
-        self.metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / (self.config["dt"] *
-                                                                                 self.config["frame_skip"]))}
+        self.metadata = {
+            "render_modes": ["rgb_array"],
+            "render_fps": round(1 / (self.config["dt"] * self.config["frame_skip"])),
+        }
         self._actions: np.ndarray | None = None
 
     # -- VecEnv API ----------------------------------------------------------------------------------------

@@ -139,8 +139,10 @@ def two_arm_mjcf() -> str:
     world = root.find("worldbody")
     arm = world.find("body")
     world.remove(arm)
-    for prefix, pos, quat in (("main_", "-0.25 -0.18 1.35", "0.7071 0 0.7071 0"),
-                              ("secondary_", "-0.25 0.18 1.35", "0.7071 0 0.7071 0")):
+    for prefix, pos, quat in (
+        ("main_", "-0.25 -0.18 1.35", "0.7071 0 0.7071 0"),
+        ("secondary_", "-0.25 0.18 1.35", "0.7071 0 0.7071 0"),
+    ):
         copy = ET.fromstring(ET.tostring(arm))
         copy.set("pos", pos)
         copy.set("quat", quat)
@@ -217,8 +219,12 @@ def measure(min_time: float) -> dict[str, Any]:
     if physics:
         add("per-call overhead (binding, obs, reward, info)", 1e6 * (1 / r1 - 1 / physics), "µs", "")
     for mode in MODES:
-        add(f"gymnasium env.step, {mode}", gym_rate(mode, min_time), "steps/s",
-            "frame_skip 10, make() wrappers" + (" (goal ≥ 20,000)" if mode == "joint_delta" else ""))
+        add(
+            f"gymnasium env.step, {mode}",
+            gym_rate(mode, min_time),
+            "steps/s",
+            "frame_skip 10, make() wrappers" + (" (goal ≥ 20,000)" if mode == "joint_delta" else ""),
+        )
     vec: dict[tuple[int, int], float] = {}
     for n in (1, 8, 64):
         for threads in (1, 2):
@@ -237,8 +243,11 @@ def measure(min_time: float) -> dict[str, Any]:
     return {
         "benchmark": "env",
         "env_id": ENV_ID,
-        "machine": {"platform": platform.platform(), "processor": platform.processor(),
-                    "python": platform.python_version()},
+        "machine": {
+            "platform": platform.platform(),
+            "processor": platform.processor(),
+            "python": platform.python_version(),
+        },
         "srl_gym": srl_gym.__version__,
         "min_time_s": min_time,
         "repeats": REPEATS,
@@ -258,9 +267,12 @@ def print_table(result: dict[str, Any]) -> None:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--min-time", type=float, default=0.3,
-                        help=f"seconds per timing window; each figure is the median of {REPEATS} "
-                        "(default 0.3)")
+    parser.add_argument(
+        "--min-time",
+        type=float,
+        default=0.3,
+        help=f"seconds per timing window; each figure is the median of {REPEATS} (default 0.3)",
+    )
     parser.add_argument("--json", type=Path, default=None, metavar="FILE", help="write results as JSON")
 
 

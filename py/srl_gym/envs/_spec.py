@@ -73,6 +73,7 @@ OBSERVATION_SPACE = """
     =======  =========================  ==========================================================================
 """
 
+
 def _info_table() -> str:
     """``INFO_FIELDS`` as a reStructuredText table (the docs column wrapped)."""
     rows = [(name, dtype + (f" {shape}" if shape else ""), doc) for name, dtype, shape, doc in INFO_FIELDS]

@@ -1,7 +1,10 @@
 """The ``srl-gym`` command line. Subcommands are registered in :func:`build_parser`.
 
 Examples: ``srl-gym bench dynamics --json runs/bench/dynamics.json``,
-``srl-gym bench env --json runs/bench/env.json``.
+``srl-gym bench env --json runs/bench/env.json``,
+``srl-gym collect --policy expert --env srl_gym/Reach-v0 --episodes 100 --seed 0 --out runs/ds/reach``
+(:mod:`srl_gym.datasets`), ``srl-gym bc`` / ``srl-gym dagger`` (:mod:`srl_gym.imitation`),
+``srl-gym evaluate --policy runs/bc_reach.zip --env srl_gym/Reach-v0 --episodes 100 --seed 10000``.
 """
 
 from __future__ import annotations
@@ -45,6 +48,36 @@ def _evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _collect(args: argparse.Namespace) -> int:
+    from srl_gym import datasets
+
+    ds = datasets.collect(
+        args.env,
+        args.control_mode,
+        args.episodes,
+        args.seed,
+        args.out,
+        args.policy,
+        args.dataset_id,
+        progress=not args.no_progress,
+    )
+    where = args.out or f"Minari root, id {ds.id}"
+    print(f"wrote {ds.total_episodes} episodes, {ds.total_steps} steps to {where}")
+    return 0
+
+
+def _bc(args: argparse.Namespace) -> int:
+    from srl_gym import imitation
+
+    return imitation.run_bc(args)
+
+
+def _dagger(args: argparse.Namespace) -> int:
+    from srl_gym import imitation
+
+    return imitation.run_dagger(args)
+
+
 def _bench_planners(args: argparse.Namespace) -> int:
     import json
 
@@ -82,6 +115,42 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--seed", type=int, default=0, help="first episode seed")
     ev.add_argument("--json", help="write the per-episode results and summary here")
     ev.set_defaults(func=_evaluate)
+
+    co = commands.add_parser("collect", help="record expert episodes as a Minari dataset (srl_gym.datasets)")
+    co.add_argument("--policy", default="expert", choices=("expert",), help="who acts (default expert)")
+    co.add_argument("--env", required=True, help="env id, e.g. srl_gym/Reach-v0")
+    co.add_argument("--control-mode", default="joint_delta", help="env control_mode (default joint_delta)")
+    co.add_argument("--episodes", type=int, default=10)
+    co.add_argument("--seed", type=int, default=0, help="first episode seed (then seed + 1, ...)")
+    co.add_argument("--out", default=None, help="dataset folder to create (default: Minari's datasets root)")
+    co.add_argument("--dataset-id", default=None, help="Minari id (default srl_gym/<task>/expert-<mode>-v0)")
+    co.add_argument("--no-progress", action="store_true", help="no progress bar")
+    co.set_defaults(func=_collect)
+
+    bc = commands.add_parser("bc", help="behaviour cloning on a dataset; saves an SB3 PPO zip")
+    bc.add_argument("--dataset", required=True, help="dataset folder from srl-gym collect, or a Minari id")
+    bc.add_argument("--env", default=None, help="env id (default: the dataset's)")
+    bc.add_argument("--loss", choices=("mse", "nll"), default="mse", help="mse on the mean or Gaussian nll")
+    bc.add_argument("--batches", type=int, default=10_000, help="gradient steps (default 10000)")
+    bc.add_argument("--batch-size", type=int, default=256)
+    bc.add_argument("--lr", type=float, default=1e-3, help="Adam learning rate (default 1e-3)")
+    bc.add_argument("--seed", type=int, default=0)
+    bc.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    bc.add_argument("--out", required=True, help="model zip to write (loads with PPO.load)")
+    bc.set_defaults(func=_bc)
+
+    da = commands.add_parser("dagger", help="exact DAgger with the expert; saves an SB3 PPO zip")
+    da.add_argument("--env", required=True, help="env id")
+    da.add_argument("--control-mode", default="joint_delta")
+    da.add_argument("--rounds", type=int, default=5)
+    da.add_argument("--episodes-per-round", type=int, default=10)
+    da.add_argument("--beta", type=float, default=0.5, help="the expert acts with probability BETA ** round")
+    da.add_argument("--dataset", default=None, help="initial dataset (srl-gym collect folder or Minari id)")
+    da.add_argument("--batches-per-round", type=int, default=2_000, help="gradient steps after each round")
+    da.add_argument("--seed", type=int, default=0, help="first episode seed; also seeds the training")
+    da.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    da.add_argument("--out", required=True, help="model zip to write (loads with PPO.load)")
+    da.set_defaults(func=_dagger)
 
     bench = commands.add_parser("bench", help="run a benchmark (prints a table, --json writes results)")
     benches = bench.add_subparsers(dest="bench", required=True, metavar="BENCHMARK")

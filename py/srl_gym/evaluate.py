@@ -26,20 +26,39 @@ def _policy(
         return (lambda o: rng.uniform(-1, 1, 16).astype(np.float32)), (lambda: None)
     if name == "zero":
         return (lambda o: np.zeros(16, np.float32)), (lambda: None)
+    model = load_model(name)
+    return (lambda o: model.predict(o, deterministic=True)[0]), (lambda: None)
+
+
+def _algorithm_named_in(path: str) -> Any:
+    """The SB3 algorithm class a model zip was saved from, found from its policy class's module
+    (``stable_baselines3.td3.policies`` → ``stable_baselines3.TD3``, likewise ``sb3_contrib``)."""
+    import importlib
+    import zipfile
+
+    with zipfile.ZipFile(path) as z:
+        module = json.loads(z.read("data"))["policy_class"]["__module__"]
+    package = module.removesuffix(".policies")
+    algo = package.rsplit(".", 1)[-1]
+    mod = importlib.import_module(package)
+    return next(getattr(mod, n) for n in dir(mod) if n.lower() == algo and hasattr(getattr(mod, n), "load"))
+
+
+def load_model(path: str) -> Any:
+    """A saved SB3 model (CPU): tries ``PPO.load`` (PPO, and the BC/DAgger learners of
+    :mod:`srl_gym.imitation`), then ``SAC.load``, then the algorithm class named in the zip."""
     from stable_baselines3 import PPO, SAC
 
-    for cls in (PPO, SAC):
+    errors = []
+    for cls in (PPO, SAC, None):
         try:
-            model = cls.load(name, device="cpu")
-            break
-        except Exception:
-            model = None
-    if model is None:
-        raise ValueError(
-            "policy must be 'expert', 'random', 'zero' or a saved PPO/SAC model file; "
-            f"could not load {name!r}"
-        )
-    return (lambda o: model.predict(o, deterministic=True)[0]), (lambda: None)
+            return (cls or _algorithm_named_in(path)).load(path, device="cpu")
+        except Exception as e:  # each loader fails differently on a foreign zip; report them all
+            errors.append(f"{getattr(cls, '__name__', 'class named in the zip')}: {type(e).__name__}: {e}")
+    raise ValueError(
+        "policy must be 'expert', 'random', 'zero' or a saved SB3 model zip; "
+        f"could not load {path!r} ({'; '.join(errors)})"
+    )
 
 
 def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwargs: Any) -> dict[str, Any]:

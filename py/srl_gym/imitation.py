@@ -1,0 +1,421 @@
+"""Behaviour cloning and DAgger on Stable-Baselines3's PPO policy (``pip install stable-baselines3``).
+
+A trained learner is an ordinary ``stable_baselines3.PPO`` model: ``model.save("bc.zip")``, then
+``PPO.load("bc.zip").predict(obs, deterministic=True)``, ``srl-gym evaluate --policy bc.zip``, or PPO
+fine-tuning from it, exactly like the PPO/SAC baselines. Observation normalisation lives *inside* the
+model: the policy's features extractor is :class:`NormalizingExtractor`, whose per-component mean and
+standard deviation (from the training data) are buffers of the saved state dict, so the zip runs on the
+raw env with no ``VecNormalize`` beside it (loading needs ``srl_gym`` importable, like the envs).
+
+Commands::
+
+    srl-gym collect --policy expert --env srl_gym/Reach-v0 --episodes 100 --seed 0 --out runs/ds/reach
+    srl-gym bc --dataset runs/ds/reach --batches 20000 --seed 0 --out runs/bc_reach.zip
+    srl-gym dagger --env srl_gym/Reach-v0 --rounds 5 --episodes-per-round 20 --seed 0 \
+        --out runs/dagger_reach.zip
+    srl-gym evaluate --policy runs/bc_reach.zip --env srl_gym/Reach-v0 --episodes 100 --seed 10000
+
+Python::
+
+    from srl_gym import datasets, imitation
+    model, losses = imitation.behaviour_cloning(datasets.load("runs/ds/reach"), "srl_gym/Reach-v0")
+    result = imitation.dagger("srl_gym/Reach-v0", rounds=5, episodes_per_round=20, beta=0.5)
+    result.model.save("runs/dagger_reach.zip")
+
+**BC** minimises, over random minibatches of (observation, expert action) pairs, either the mean squared
+error of the policy's Gaussian mean (``loss="mse"``, the default) or the negative log-likelihood of the
+expert action under the policy's Gaussian (``loss="nll"``, which also fits the state-independent log std).
+
+**DAgger** is exact: the expert (``srl_gym.ExpertPolicy``, which reads the observation only) is stepped on
+*every* observation the mixture visits, in order, so each visited observation gets the expert's action as
+its label. In round ``i`` the mixture lets the expert act with probability ``beta_i`` per step and the
+learner otherwise; the labelled steps join the aggregate dataset and the learner is trained further on
+all of it. Round 0 uses ``beta_0`` (1 with the default schedule ``beta_i = 0.5 ** i``: pure expert
+data; while there is no learner yet, i.e. without an initial dataset or model, the expert acts). Episode
+``k`` overall is ``env.reset(seed=seed + k)`` with a fresh ``ExpertPolicy(env, seed=seed + k)``, as in
+:func:`srl_gym.datasets.collect`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
+#: Losses of :func:`behaviour_cloning`.
+LOSSES = ("mse", "nll")
+
+#: Smallest standard deviation used to normalise an observation component (constant components of the
+#: training data would otherwise be divided by ~0 and blow up at test time).
+MIN_STD = 1e-2
+
+
+class NormalizingExtractor(BaseFeaturesExtractor):
+    """Flattens and normalises observations, ``clip((obs - mean) / std, ±clip)``, with fixed statistics.
+
+    Args:
+        observation_space: the flat ``Box`` observation space.
+        mean: per-component mean (default 0).
+        std: per-component standard deviation (default 1; floored at :data:`MIN_STD`).
+        clip: bound of the normalised values.
+    """
+
+    def __init__(
+        self,
+        observation_space: gym.spaces.Box,
+        mean: Sequence[float] | None = None,
+        std: Sequence[float] | None = None,
+        clip: float = 10.0,
+    ) -> None:
+        dim = int(np.prod(observation_space.shape))
+        super().__init__(observation_space, dim)
+        m = torch.zeros(dim) if mean is None else torch.as_tensor(np.asarray(mean, np.float32))
+        s = torch.ones(dim) if std is None else torch.as_tensor(np.asarray(std, np.float32))
+        if m.shape != (dim,) or s.shape != (dim,):
+            raise ValueError(
+                f"mean and std must have {dim} components, got {tuple(m.shape)} and {tuple(s.shape)}"
+            )
+        self.register_buffer("mean", m)
+        self.register_buffer("std", s.clamp_min(MIN_STD))
+        self.clip = float(clip)
+
+    def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        """Normalised, flattened observations."""
+        x = observations.flatten(1)
+        return ((x - self.mean) / self.std).clamp(-self.clip, self.clip)
+
+
+def _set_threads(threads: int | None) -> None:
+    if threads is not None:
+        torch.set_num_threads(int(threads))
+
+
+def make_model(
+    env_id: str,
+    observations: np.ndarray,
+    control_mode: str = "joint_delta",
+    net_arch: Sequence[int] = (256, 256),
+    log_std_init: float = -1.0,
+    seed: int = 0,
+    **ppo_kwargs: Any,
+) -> PPO:
+    """A fresh PPO model for ``gymnasium.make(env_id, control_mode=...)`` whose features extractor normalises
+    with the mean and std of ``observations``; ``ppo_kwargs`` go to ``PPO`` (for later fine-tuning)."""
+    obs = np.asarray(observations, dtype=np.float64)
+    env = gym.make(env_id, control_mode=control_mode)
+    policy_kwargs = dict(
+        features_extractor_class=NormalizingExtractor,
+        features_extractor_kwargs=dict(mean=obs.mean(0).tolist(), std=obs.std(0).tolist()),
+        net_arch=dict(pi=list(net_arch), vf=list(net_arch)),
+        log_std_init=log_std_init,
+    )
+    model = PPO(
+        "MlpPolicy", env, policy_kwargs=policy_kwargs, seed=seed, device="cpu", verbose=0, **ppo_kwargs
+    )
+    env.close()
+    return model
+
+
+def _as_arrays(data: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(obs, actions) float32 from a Minari dataset, a dataset folder / id, or an ``(obs, actions)`` pair."""
+    if isinstance(data, tuple) and len(data) == 2:
+        obs, actions = (np.asarray(x, dtype=np.float32) for x in data)
+    else:
+        from srl_gym import datasets
+
+        dataset = datasets.load(data) if isinstance(data, (str, os.PathLike)) else data
+        obs, actions = datasets.to_arrays(dataset)
+    if obs.ndim != 2 or actions.ndim != 2 or len(obs) != len(actions) or len(obs) == 0:
+        raise ValueError(
+            f"need (steps, obs_dim) observations and (steps, act_dim) actions with steps >= 1, "
+            f"got {obs.shape} and {actions.shape}"
+        )
+    return obs, actions
+
+
+def behaviour_cloning(
+    data: Any,
+    env_id: str,
+    control_mode: str = "joint_delta",
+    loss: str = "mse",
+    batches: int = 10_000,
+    batch_size: int = 256,
+    learning_rate: float = 1e-3,
+    net_arch: Sequence[int] = (256, 256),
+    seed: int = 0,
+    threads: int | None = 1,
+    model: PPO | None = None,
+) -> tuple[PPO, list[float]]:
+    """Fits a PPO policy to (observation, expert action) pairs by supervised learning.
+
+    Args:
+        data: a ``minari.MinariDataset``, a dataset folder or Minari id (:func:`srl_gym.datasets.load`), or
+            an ``(observations, actions)`` pair of arrays.
+        env_id: the env the model is for (spaces; ``gymnasium.make(env_id, control_mode=control_mode)``).
+        control_mode: the env's control mode (the actions' meaning).
+        loss: ``"mse"`` on the Gaussian mean or ``"nll"`` (negative log-likelihood).
+        batches: number of gradient steps.
+        batch_size: minibatch size (each epoch visits every pair once, in a seeded random order).
+        learning_rate: Adam step size.
+        net_arch: hidden layers of the policy (and value) network of a new model.
+        seed: seeds the model's initialisation and the minibatch order.
+        threads: ``torch.set_num_threads`` (``None`` leaves it).
+        model: continue training this model (its normalisation is kept) instead of making a new one.
+
+    Returns:
+        The model and the loss of every gradient step.
+    """
+    if loss not in LOSSES:
+        raise ValueError(f"loss must be one of {LOSSES}, got {loss!r}")
+    if batches < 1 or batch_size < 1:
+        raise ValueError(f"batches and batch_size must be >= 1, got {batches} and {batch_size}")
+    _set_threads(threads)
+    obs, actions = _as_arrays(data)
+    if model is None:
+        model = make_model(env_id, obs, control_mode, net_arch, seed=seed)
+    policy = model.policy
+    if obs.shape[1:] != policy.observation_space.shape or actions.shape[1:] != policy.action_space.shape:
+        raise ValueError(
+            f"data shapes {obs.shape[1:]} / {actions.shape[1:]} do not match the model's spaces "
+            f"{policy.observation_space.shape} / {policy.action_space.shape}"
+        )
+    obs_t, act_t = torch.as_tensor(obs), torch.as_tensor(actions)
+    generator = torch.Generator().manual_seed(seed)
+    optimizer = torch.optim.Adam(policy.parameters(), lr=learning_rate)
+    policy.set_training_mode(True)
+    losses: list[float] = []
+    order = torch.randperm(len(obs), generator=generator)
+    cursor = 0
+    for _ in range(batches):
+        if cursor >= len(order):
+            order, cursor = torch.randperm(len(obs), generator=generator), 0
+        idx = order[cursor : cursor + batch_size]
+        cursor += batch_size
+        if loss == "mse":
+            mean = policy.get_distribution(obs_t[idx]).distribution.mean
+            value = ((mean - act_t[idx]) ** 2).mean()
+        else:
+            _, log_prob, _ = policy.evaluate_actions(obs_t[idx], act_t[idx])
+            value = -log_prob.mean()
+        optimizer.zero_grad()
+        value.backward()
+        optimizer.step()
+        losses.append(float(value.detach()))
+    policy.set_training_mode(False)
+    return model, losses
+
+
+def _beta_schedule(beta: float | Sequence[float] | Callable[[int], float], rounds: int) -> list[float]:
+    if callable(beta):
+        values = [float(beta(i)) for i in range(rounds)]
+    elif isinstance(beta, (int, float)):
+        values = [float(beta) ** i for i in range(rounds)]
+    else:
+        values = [float(b) for b in beta]
+        if len(values) != rounds:
+            raise ValueError(f"beta has {len(values)} values for {rounds} rounds")
+    bad = [b for b in values if not 0.0 <= b <= 1.0]
+    if bad:
+        raise ValueError(f"every beta must be in [0, 1], got {bad}")
+    return values
+
+
+@dataclass
+class DaggerResult:
+    """What :func:`dagger` returns: the learner, the aggregate dataset and one record per round."""
+
+    #: the trained PPO model.
+    model: PPO
+    #: every labelled observation (initial data first, then the rounds' visited observations in order).
+    observations: np.ndarray
+    #: the expert's action for each row of ``observations``.
+    labels: np.ndarray
+    #: per round: round, beta, seeds, steps, dataset_size, expert_steps, success_rate, mean_return, loss.
+    rounds: list[dict[str, Any]] = field(default_factory=list)
+
+
+def _mixture_episode(
+    env: gym.Env, expert: Any, model: PPO | None, beta: float, seed: int, rng: np.random.Generator
+) -> tuple[list[np.ndarray], list[np.ndarray], int, float, bool]:
+    """One episode of the beta-mixture; (visited obs, expert labels, expert steps, return, success)."""
+    obs, _ = env.reset(seed=seed)
+    visited, labels, expert_steps, ret, done, info = [], [], 0, 0.0, False, {}
+    while not done:
+        label = expert.predict(obs)[0]  # stepped on every visited observation: exact online labels
+        visited.append(np.asarray(obs, np.float32))
+        labels.append(np.asarray(label, np.float32))
+        if model is None or rng.random() < beta:
+            action, expert_steps = label, expert_steps + 1
+        else:
+            action = model.predict(obs, deterministic=True)[0]
+        obs, reward, terminated, truncated, info = env.step(action)
+        ret += float(reward)
+        done = terminated or truncated
+    return visited, labels, expert_steps, ret, bool(info.get("is_success", False))
+
+
+def dagger(
+    env_id: str,
+    expert: Any = None,
+    rounds: int = 5,
+    episodes_per_round: int = 10,
+    beta: float | Sequence[float] | Callable[[int], float] = 0.5,
+    control_mode: str = "joint_delta",
+    initial_data: Any = None,
+    batches_per_round: int = 2_000,
+    seed: int = 0,
+    threads: int | None = 1,
+    model: PPO | None = None,
+    **bc_kwargs: Any,
+) -> DaggerResult:
+    """Exact DAgger with the expert labelling every visited observation online.
+
+    Args:
+        env_id: env to run (``gymnasium.make(env_id, control_mode=control_mode)``).
+        expert: an ``srl_gym.ExpertPolicy`` for that env (reset before each episode); ``None`` makes a
+            fresh ``ExpertPolicy(env, seed=episode_seed)`` per episode.
+        rounds: number of collect-and-train rounds.
+        episodes_per_round: episodes collected per round.
+        beta: probability that the expert acts: a float ``p`` for ``beta_i = p ** i``, one value per
+            round, or a function of the round index.
+        control_mode: the env's control mode.
+        initial_data: optional BC data to start from (anything :func:`behaviour_cloning` accepts).
+        batches_per_round: gradient steps after each round (on the whole aggregate).
+        seed: first episode seed; also seeds the mixture's coin flips and the training.
+        threads: ``torch.set_num_threads``.
+        model: a model to continue from (its normalisation is kept).
+        bc_kwargs: further :func:`behaviour_cloning` arguments (loss, batch_size, learning_rate, net_arch).
+    """
+    from srl_gym.expert import ExpertPolicy
+
+    if rounds < 1 or episodes_per_round < 1:
+        raise ValueError(f"rounds and episodes_per_round must be >= 1, got {rounds} and {episodes_per_round}")
+    betas = _beta_schedule(beta, rounds)
+    _set_threads(threads)
+    rng = np.random.default_rng(seed)
+    obs_parts, label_parts = [], []
+    if initial_data is not None:
+        o, a = _as_arrays(initial_data)
+        obs_parts.append(o)
+        label_parts.append(a)
+        model, _ = behaviour_cloning(
+            (o, a),
+            env_id,
+            control_mode,
+            batches=batches_per_round,
+            seed=seed,
+            threads=None,
+            model=model,
+            **bc_kwargs,
+        )
+    env = gym.make(env_id, control_mode=control_mode)
+    history: list[dict[str, Any]] = []
+    episode = 0
+    try:
+        for i, b in enumerate(betas):
+            seeds, steps, expert_steps, returns, successes = [], 0, 0, [], []
+            for _ in range(episodes_per_round):
+                ep_seed = seed + episode
+                episode += 1
+                if expert is None:
+                    ep_expert = ExpertPolicy(env, seed=ep_seed)
+                else:
+                    ep_expert = expert
+                    ep_expert.reset()
+                visited, labels, n_expert, ret, success = _mixture_episode(
+                    env, ep_expert, model, b, ep_seed, rng
+                )
+                obs_parts.append(np.stack(visited))
+                label_parts.append(np.stack(labels))
+                seeds.append(ep_seed)
+                steps += len(visited)
+                expert_steps += n_expert
+                returns.append(ret)
+                successes.append(success)
+            all_obs, all_labels = np.concatenate(obs_parts), np.concatenate(label_parts)
+            model, losses = behaviour_cloning(
+                (all_obs, all_labels),
+                env_id,
+                control_mode,
+                batches=batches_per_round,
+                seed=seed + i,
+                threads=None,
+                model=model,
+                **bc_kwargs,
+            )
+            history.append(
+                {
+                    "round": i,
+                    "beta": b,
+                    "seeds": seeds,
+                    "steps": steps,
+                    "expert_steps": expert_steps,
+                    "dataset_size": len(all_obs),
+                    "success_rate": float(np.mean(successes)),
+                    "mean_return": float(np.mean(returns)),
+                    "loss": float(np.mean(losses[-min(len(losses), 100) :])),
+                }
+            )
+    finally:
+        env.close()
+    assert model is not None  # every round trains one
+    return DaggerResult(model, np.concatenate(obs_parts), np.concatenate(label_parts), history)
+
+
+def run_bc(args: argparse.Namespace) -> int:
+    """``srl-gym bc``: trains on a dataset and saves the model."""
+    from srl_gym import datasets
+
+    ds = datasets.load(args.dataset)
+    spec = ds.env_spec
+    env_id = args.env or spec.id
+    control_mode = (spec.kwargs or {}).get("control_mode", "joint_delta")
+    model, losses = behaviour_cloning(
+        ds,
+        env_id,
+        control_mode,
+        args.loss,
+        args.batches,
+        args.batch_size,
+        args.lr,
+        seed=args.seed,
+        threads=args.threads,
+    )
+    model.save(args.out)
+    print(
+        f"BC on {ds.total_steps} steps, {args.batches} batches: loss {losses[0]:.4g} -> {losses[-1]:.4g}; "
+        f"wrote {args.out}"
+    )
+    return 0
+
+
+def run_dagger(args: argparse.Namespace) -> int:
+    """``srl-gym dagger``: runs DAgger and saves the model."""
+    result = dagger(
+        args.env,
+        None,
+        args.rounds,
+        args.episodes_per_round,
+        args.beta,
+        args.control_mode,
+        args.dataset,
+        args.batches_per_round,
+        args.seed,
+        args.threads,
+    )
+    result.model.save(args.out)
+    for r in result.rounds:
+        print(
+            f"round {r['round']}: beta {r['beta']:.3f}, {r['steps']} steps, dataset {r['dataset_size']}, "
+            f"success {100 * r['success_rate']:.0f} %, loss {r['loss']:.4g}"
+        )
+    print(f"wrote {args.out}")
+    return 0

@@ -1,0 +1,111 @@
+"""Behaviour cloning and DAgger (srl_gym.imitation) and `srl-gym evaluate --policy model.zip`: a few
+gradient steps each, the loss falls, the model saves as an SB3 PPO zip and loads, DAgger's labels are the
+expert's actions on the visited observations. Skipped without Minari (h5py) or Stable-Baselines3."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+pytest.importorskip("minari")
+pytest.importorskip("h5py")
+pytest.importorskip("stable_baselines3")
+
+from stable_baselines3 import PPO
+
+import srl_gym
+from srl_gym import cli, datasets, imitation
+
+ENV = "srl_gym/Reach-v0"
+SMALL = dict(net_arch=(32, 32), batch_size=64)
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ds") / "reach"
+    return datasets.collect(ENV, episodes=2, seed=0, out=out, progress=False)
+
+
+def test_bc_loss_falls_and_model_round_trips(dataset, tmp_path):
+    model, losses = imitation.behaviour_cloning(dataset, ENV, batches=40, learning_rate=3e-3, seed=0, **SMALL)
+    assert len(losses) == 40
+    assert np.mean(losses[-5:]) < 0.5 * np.mean(losses[:5])
+    obs, _ = datasets.to_arrays(dataset)
+    extractor = model.policy.features_extractor
+    assert isinstance(extractor, imitation.NormalizingExtractor)
+    np.testing.assert_allclose(extractor.mean.numpy(), obs.mean(0), rtol=1e-4, atol=1e-5)
+    path = tmp_path / "bc.zip"
+    model.save(path)
+    loaded = PPO.load(path, device="cpu")
+    np.testing.assert_array_equal(loaded.policy.features_extractor.std.numpy(), extractor.std.numpy())
+    np.testing.assert_array_equal(
+        loaded.predict(obs[:64], deterministic=True)[0], model.predict(obs[:64], deterministic=True)[0]
+    )
+
+
+def test_bc_nll_on_arrays_and_bad_arguments(dataset):
+    obs, actions = datasets.to_arrays(dataset)
+    _, losses = imitation.behaviour_cloning((obs, actions), ENV, loss="nll", batches=30, seed=1, **SMALL)
+    assert np.mean(losses[-5:]) < np.mean(losses[:5])
+    with pytest.raises(ValueError, match="loss must be one of"):
+        imitation.behaviour_cloning((obs, actions), ENV, loss="l1", batches=1)
+    with pytest.raises(ValueError, match="need"):
+        imitation.behaviour_cloning((obs, actions[:-1]), ENV, batches=1)
+    with pytest.raises(ValueError, match="beta must be in"):
+        imitation.dagger(ENV, beta=[1.5], rounds=1)
+
+
+def test_same_seed_same_model(dataset):
+    a, la = imitation.behaviour_cloning(dataset, ENV, batches=5, seed=7, **SMALL)
+    b, lb = imitation.behaviour_cloning(dataset, ENV, batches=5, seed=7, **SMALL)
+    assert la == lb
+    for (name, x), (_, y) in zip(a.policy.state_dict().items(), b.policy.state_dict().items(), strict=True):
+        assert torch.equal(x, y), name
+
+
+def test_one_dagger_round_labels_visited_steps_with_the_expert(dataset):
+    obs0, _ = datasets.to_arrays(dataset)
+    seed = 100
+    result = imitation.dagger(
+        ENV,
+        rounds=1,
+        episodes_per_round=1,
+        beta=[0.0],
+        initial_data=dataset,
+        batches_per_round=10,
+        seed=seed,
+        **SMALL,
+    )
+    (r,) = result.rounds
+    assert r["seeds"] == [seed] and r["expert_steps"] == 0 and r["steps"] > 0
+    assert r["dataset_size"] == len(obs0) + r["steps"] == len(result.observations) == len(result.labels)
+    np.testing.assert_array_equal(result.observations[: len(obs0)], obs0)
+    visited, labels = result.observations[len(obs0) :], result.labels[len(obs0) :]
+    env = gym.make(ENV)
+    first, _ = env.reset(seed=seed)
+    np.testing.assert_array_equal(visited[0], first)
+    expert = srl_gym.ExpertPolicy(env, seed=seed)
+    expected = np.stack([expert.predict(o)[0] for o in visited])
+    env.close()
+    np.testing.assert_array_equal(labels, expected)
+
+
+def test_cli_bc_then_evaluate_writes_json(dataset, tmp_path):
+    folder = tmp_path / "ds"
+    assert cli.main(["collect", "--env", ENV, "--episodes", "1", "--out", str(folder), "--no-progress"]) == 0
+    model = tmp_path / "bc.zip"
+    assert cli.main(["bc", "--dataset", str(folder), "--batches", "3", "--out", str(model)]) == 0
+    out = tmp_path / "eval.json"
+    argv = ["evaluate", "--policy", str(model), "--env", ENV, "--episodes", "1", "--seed", "5"]
+    assert cli.main([*argv, "--json", str(out)]) == 0
+    result = json.loads(out.read_text())
+    assert result["summary"]["episodes"] == 1 and result["summary"]["env"] == ENV
+    assert (
+        len(result["episodes"]) == 1
+        and result["episodes"][0]["seed"] == 5
+        and result["episodes"][0]["length"] > 0
+    )

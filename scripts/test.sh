@@ -26,7 +26,7 @@ step "installing build and test dependencies"
 # Only PyPI is used (stable-baselines3 pulls in PyTorch from there).
 # Keep in sync with [project.optional-dependencies] test in pyproject.toml.
 "$PY" -m pip install -q "maturin>=1.16,<2" "numpy" "gymnasium>=1.4" "stable-baselines3>=2.9" \
-    "mujoco" "pytest" "ruff" "matplotlib" "imageio" "imageio-ffmpeg"
+    "mujoco" "pytest" "ruff" "matplotlib" "imageio" "imageio-ffmpeg" "minari[hdf5]>=0.5"
 
 step "building and installing srl-gym (release)"
 "$VIRTUAL_ENV/bin/maturin" develop --release

@@ -24,8 +24,9 @@ episode seeds, the control mode and the srl_gym / gymnasium / minari versions (`
 Episodes are written with ``minari.create_dataset_from_buffers`` rather than ``minari.DataCollector``:
 the collector's per-step buffer needs JAX (``minari[create]``), this only needs ``minari[hdf5]``.
 
-Measured (2-core shared machine, joint_delta, 10 episodes, seeds 0–9, including writing the HDF5 file):
-Reach-v0 ≈ 12 episodes/s (234 steps each), Trace-v0 ≈ 3.1 episodes/s (≈ 1,160 steps each).
+Measured (2-core machine shared with other jobs, joint_delta, 10 episodes, seeds 0–9, expert planning and
+the HDF5 write included, ``collect(..., progress=False)``): Reach-v0 12–16 episodes/s (234 steps each,
+2.8–3.7 k steps/s), Trace-v0 3.1–4.2 episodes/s (≈ 1,160 steps each, 3.6–4.9 k steps/s).
 """
 
 from __future__ import annotations

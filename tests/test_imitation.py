@@ -109,3 +109,18 @@ def test_cli_bc_then_evaluate_writes_json(dataset, tmp_path):
         and result["episodes"][0]["seed"] == 5
         and result["episodes"][0]["length"] > 0
     )
+
+
+def test_load_model_falls_back_to_the_class_named_in_the_zip(tmp_path):
+    from stable_baselines3 import TD3
+
+    from srl_gym.evaluate import load_model
+
+    env = gym.make(ENV)
+    TD3("MlpPolicy", env, policy_kwargs=dict(net_arch=[8]), buffer_size=10, device="cpu").save(
+        tmp_path / "td3"
+    )
+    env.close()
+    assert type(load_model(str(tmp_path / "td3.zip"))) is TD3
+    with pytest.raises(ValueError, match="could not load"):
+        load_model(str(tmp_path / "missing.zip"))

@@ -96,7 +96,8 @@ def test_minari_root_and_id(tmp_path, monkeypatch):
 
 
 class _StepKeysAtReset(gym.Wrapper):
-    """Reports at reset a copy of a step's info, as srl_gym will once reset and step share their keys."""
+    """Reports at reset a copy of a step's info and an always-present ``failure`` (``None`` unless the
+    episode failed), as srl_gym will once reset and step share their keys."""
 
     def __init__(self, env: gym.Env, template: dict) -> None:
         super().__init__(env)
@@ -106,12 +107,16 @@ class _StepKeysAtReset(gym.Wrapper):
         obs, _ = self.env.reset(**kwargs)
         return obs, copy.deepcopy(self.template)
 
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        return obs, reward, terminated, truncated, {"failure": None, **info}
+
 
 def test_infos_recorded_when_keys_match(tmp_path, monkeypatch):
     make = gym.make
     probe = make(ENV)
     probe.reset(seed=0)
-    template = probe.step(np.zeros(16, np.float32))[4]
+    template = {**probe.step(np.zeros(16, np.float32))[4], "failure": None}  # an optional string key
     probe.close()
     monkeypatch.setattr(
         datasets.gym, "make", lambda env_id, **kw: _StepKeysAtReset(make(env_id, **kw), template)
@@ -127,6 +132,7 @@ def test_infos_recorded_when_keys_match(tmp_path, monkeypatch):
         and ep.infos["stage_name"][0].decode() == template["stage_name"]
     )
     assert set(ep.infos["reward_terms"]) == set(template["reward_terms"])
+    assert ep.infos["failure"][0] == b""
 
 
 def test_forced_record_infos_with_differing_keys_raises(tmp_path):

@@ -104,14 +104,15 @@ def _same_keys(a: dict[str, Any], b: dict[str, Any]) -> bool:
 
 
 def _stack_infos(infos: list[dict[str, Any]]) -> dict[str, Any]:
-    """Per-key arrays over an episode's infos (strings as fixed-width bytes, which HDF5 stores)."""
+    """Per-key arrays over an episode's infos; strings (and ``None``, as ``b""``, e.g. an optional reason)
+    become fixed-width bytes, which HDF5 stores."""
     out: dict[str, Any] = {}
     for key, first in infos[0].items():
         values = [info[key] for info in infos]
         if isinstance(first, dict):
             out[key] = _stack_infos(values)
-        elif isinstance(first, str):
-            out[key] = np.array([v.encode() for v in values], dtype="S")
+        elif any(v is None or isinstance(v, str) for v in values):
+            out[key] = np.array([(v or "").encode() for v in values], dtype="S")
         else:
             out[key] = np.asarray(values)
     return out

@@ -29,7 +29,7 @@ step "installing build and test dependencies"
 # Keep in sync with [project.optional-dependencies] test in pyproject.toml.
 # pin (Pinocchio) is the second dynamics oracle of tests/test_gen3_mujoco.py; mypy provides stubtest.
 "$PY" -m pip install -q "maturin>=1.16,<2" "numpy" "gymnasium>=1.4" "stable-baselines3>=2.9" \
-    "mujoco" "pytest" "ruff" "matplotlib" "imageio" "imageio-ffmpeg" "mypy>=1.11" "pin>=3"
+    "mujoco" "pytest" "ruff" "matplotlib" "imageio" "imageio-ffmpeg" "mypy>=1.11" "pin>=3" "minari[hdf5]>=0.5"
 
 PY_DIRS=(py tests benchmarks baselines scripts)
 

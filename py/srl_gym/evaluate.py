@@ -62,6 +62,11 @@ def load_model(path: str) -> Any:
     )
 
 
+def _finite_or_none(x: Any) -> float | None:
+    """``x`` as a float, or ``None`` (JSON null) if it is missing or not finite."""
+    return float(x) if x is not None and np.isfinite(x) else None
+
+
 def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwargs: Any) -> dict[str, Any]:
     """Runs ``episodes`` episodes, seeds ``seed .. seed + episodes − 1``; per-episode rows and a summary."""
     env = gym.make(env_id, **env_kwargs)
@@ -86,11 +91,12 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
                 "failure": info["failure"] or None,
                 "return": ret,
                 "length": steps,
+                # None (JSON null) where the episode never traced: strict JSON has no NaN.
                 "max_tracking_error_yz_m": float(m["max_tracking_error_yz"])
                 if m.get("tracking_samples")
-                else float("nan"),
+                else None,
                 "robot_human_contacts": int(cost),
-                "min_human_distance_m": float(m.get("min_human_distance", float("nan"))),
+                "min_human_distance_m": _finite_or_none(m.get("min_human_distance")),
                 "wall_s": time.perf_counter() - t0,
             }
         )
@@ -139,4 +145,4 @@ def main_json(result: dict[str, Any], path: str | None) -> None:
     """Writes the result as JSON if a path is given."""
     if path:
         with open(path, "w") as f:
-            json.dump(result, f, indent=2)
+            json.dump(result, f, indent=2, allow_nan=False)

@@ -2,7 +2,9 @@
 //! long random runs, bad input, configuration errors, control modes, clipping and the batch env.
 
 use env_core::env::batch::BatchEnv;
-use env_core::env::{world, ControlMode, Env, EnvConfig, ResetOptions, SimState, ACTION_SIZE};
+use env_core::env::{
+    world, ControlMode, Env, EnvConfig, Failure, ResetOptions, RewardTerms, SimState, ACTION_SIZE,
+};
 use env_core::scene::grasp::Holder;
 use env_core::task::{Stage, TaskVariant};
 use env_core::Error;
@@ -275,7 +277,7 @@ fn released_tube_falls_and_comes_to_rest_on_the_floor() {
     open[15] = -1.0;
     let r = env.step(&open).unwrap();
     assert!(r.terminated);
-    assert_eq!(r.info.failure, Some("tube_dropped"));
+    assert_eq!(r.info.failure, Some(Failure::TubeDropped));
     assert_eq!(r.info.reward_terms.drop, -env.config().reward.drop);
     let s = state(&env);
     assert!(s.tube.position.z < z0, "the tube did not start falling");
@@ -316,7 +318,10 @@ fn pulling_the_gripper_off_the_hand_costs_the_drop_penalty() {
                 .failure
                 .expect("terminated without success or failure");
             assert!(
-                matches!(reason, "tracing_lost" | "main_grasp_lost" | "tube_dropped"),
+                matches!(
+                    reason,
+                    Failure::TracingLost | Failure::MainGraspLost | Failure::TubeDropped
+                ),
                 "{reason}"
             );
             assert_eq!(r.info.reward_terms.drop, -env.config().reward.drop);
@@ -442,12 +447,80 @@ fn long_random_run_has_no_error_and_no_nan() {
                 diverged += 1;
             }
             if r.terminated || r.truncated || steps >= total {
+                let warnings = env.state().unwrap().metrics.warnings;
+                assert_eq!(warnings, 0, "skipped step-path errors");
                 break;
             }
         }
     }
     assert_eq!(diverged, 0, "{diverged} of {episodes} episodes diverged");
     assert!(episodes > 1);
+}
+
+#[test]
+fn reset_reports_a_fresh_info_of_the_reset_state() {
+    let mut env = env(TaskVariant::Assembly);
+    assert!(env.info().is_none());
+    for (n, tracing) in [(1, false), (3, true), (7, false)] {
+        env.reset(2, at(n)).unwrap();
+        let s = state(&env);
+        let info = env.info().expect("an info after reset").clone();
+        assert_eq!(info.stage.number(), n);
+        assert!(!info.is_success && info.failure.is_none() && info.error.is_none());
+        assert_eq!(
+            (info.cost, info.reward_terms),
+            (0.0, RewardTerms::default())
+        );
+        assert_eq!(info.min_human_distance, env.world().data.human_distance);
+        assert!(info.min_human_distance.is_finite() && info.min_human_distance > 0.0);
+        assert_eq!(info.tracking_error_yz.is_finite(), tracing, "stage {n}");
+        for h in Holder::ALL {
+            let expected = s
+                .grasps
+                .get(h)
+                .map_or([0.0; 3], |g| [g.force.x, g.force.y, g.force.z]);
+            assert_eq!(info.grasp_forces[h.index()], expected);
+        }
+        // A step replaces it with the step's own info.
+        let r = env.step(&ZERO).unwrap();
+        assert_eq!(
+            format!("{:?}", env.info().unwrap()),
+            format!("{:?}", r.info)
+        );
+    }
+}
+
+#[test]
+fn failures_have_their_snake_case_names_everywhere() {
+    let names = [
+        "diverged",
+        "human_contact",
+        "tube_dropped",
+        "main_grasp_lost",
+        "tracing_lost",
+        "secondary_grasp_lost",
+    ];
+    for (f, name) in Failure::ALL.into_iter().zip(names) {
+        assert_eq!((f.as_str(), f.to_string()), (name, name.to_string()));
+        let json = serde_json::to_string(&f).unwrap();
+        assert_eq!(json, format!("\"{name}\""));
+        assert_eq!(serde_json::from_str::<Failure>(&json).unwrap(), f);
+        let loses = !matches!(f, Failure::Diverged | Failure::HumanContact);
+        assert_eq!(f.loses_tube(), loses, "{name}");
+    }
+    // The state JSON holds the name, and reads it back.
+    let mut env = env(TaskVariant::Reach);
+    env.reset(0, ResetOptions::default()).unwrap();
+    let mut s = state(&env);
+    s.status.failure = Some(Failure::TracingLost);
+    let json = serde_json::to_string(&s).unwrap();
+    assert!(json.contains("\"failure\":\"tracing_lost\""), "{json}");
+    assert!(
+        !json.contains("warnings"),
+        "a zero warning count is not written"
+    );
+    env.set_state(&json).unwrap();
+    assert_eq!(state(&env).status.failure, Some(Failure::TracingLost));
 }
 
 #[test]
@@ -631,7 +704,7 @@ fn each_control_mode_runs_and_drives_the_arms() {
             ControlMode::JointPosition => {
                 // Limited J2: channel 0 maps to the middle of its range; the target moves there at
                 // the joint's velocity limit.
-                let arm = &env.world().arm;
+                let arm = &env.world().model.arm;
                 let mid = 0.5 * (arm.lower[1] + arm.upper[1]);
                 let step = arm.velocity_limit[1] * env.config().dt * env.config().frame_skip as f64;
                 let expected = target0[1]
@@ -744,7 +817,11 @@ fn batch_matches_singles(n: usize, threads: usize) {
                     bits(batch.reset_one(i, s).unwrap()) == bits(&o),
                     "{ctx}: reset_one"
                 );
-                assert!(batch.info(i).is_none());
+                assert_eq!(
+                    format!("{:?}", env.info()),
+                    format!("{:?}", batch.info(i)),
+                    "{ctx}: reset info"
+                );
             }
         }
     }
@@ -862,7 +939,10 @@ fn batch_env_validates_the_whole_batch_first() {
         snapshot(&batch) == before,
         "a rejected batch step changed an env"
     );
-    assert!(batch.infos().iter().all(Option::is_none));
+    // Every env still reports the info of its reset.
+    assert!(batch
+        .infos()
+        .all(|i| i.is_some_and(|i| i.reward_terms == RewardTerms::default())));
 
     // An env whose episode ended blocks the whole batch until it is reset.
     let mut config = EnvConfig::for_task(TaskVariant::Reach);

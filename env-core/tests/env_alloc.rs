@@ -1,4 +1,5 @@
-//! After `reset`, `Env::step` allocates nothing (DESIGN §2), proven with a counting global allocator.
+//! After `reset`, `Env::step` allocates nothing (docs/architecture.md), proven with a counting global
+//! allocator.
 //! The pieces of the step are checked one by one too, so a regression names the call that allocates.
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -114,8 +115,8 @@ fn pieces_of_the_step_allocate_nothing() {
         }
         contact += allocations(|| world::contact_check(&mut w, &mut s, &config)).0;
         goals_obs += allocations(|| {
-            let goals = sub_goals(&w, &s, &config);
-            let nominal = s.episode.durations[s.stage as usize];
+            let goals = sub_goals(&s);
+            let nominal = s.episode.durations.of(s.stage);
             observation::write_observation(&w, &s, &goals, nominal, &mut obs);
         })
         .0;

@@ -1,6 +1,6 @@
 //! The study's cascade PID (its Equations 1–5), one independent loop pair per joint.
 //!
-//! Source: the original SRL study (MSc project; see `DESIGN.md` §1, §5), Equations 1–5. Per joint, at
+//! Source: the original SRL study (MSc project; see docs/gen3.md), Equations 1–5. Per joint, at
 //! step `k` with period `dt`:
 //!
 //! 1. measured velocity from position differences: `v_k = (q_k − q_{k−1}) / dt`;
@@ -22,9 +22,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-
-/// Joints of a Kinova Gen3 (the size of [`CascadePidGains::default`]).
-pub const GEN3_JOINTS: usize = 7;
+use crate::model::NQ;
 
 /// Per-joint gains of the cascade (every field has one entry per joint).
 ///
@@ -53,40 +51,36 @@ pub struct CascadePidGains {
     pub integral_limit_vel: Vec<f64>,
 }
 
-impl Default for CascadePidGains {
-    /// Starting gains for a Kinova Gen3 at 500 Hz (physics `dt` = 0.002 s), to be retuned against the
-    /// final dynamics:
-    /// - position loop: `kp_pos` 20 1/s (a 50 ms time constant), no integral or derivative
-    ///   (`ki_pos = kd_pos = 0`; the velocity loop's integral removes steady-state error);
-    /// - velocity loop: `kp_vel` 40 N·m·s/rad on J1–J4, 8 on J5–J7; `ki_vel = 5·kp_vel` (PI zero at
-    ///   5 rad/s, well below the position loop's 20 rad/s); `kd_vel = 0`;
-    /// - `k_f` 0.9; `integral_limit_pos` 0.1 rad·s; `integral_limit_vel` 0.2 rad, so that
-    ///   `ki_vel·I_v` alone can reach 40 N·m on J1–J4 and 8 N·m on J5–J7, about the torque limits.
+impl CascadePidGains {
+    /// The environment's gains for a Kinova Gen3 at 500 Hz (physics `dt` = 0.002 s), tuned on the
+    /// closed-loop tracing task; also the expert's:
+    /// - position loop: `kp_pos` 25 1/s (a 40 ms time constant), `ki_pos` 2 1/s² with
+    ///   `integral_limit_pos` 0.1 rad·s, no derivative;
+    /// - velocity loop: `kp_vel` 60 N·m·s/rad and `ki_vel` 20 N·m/rad on the large actuators J1–J4,
+    ///   12 and 4 on the small J5–J7; no derivative; `integral_limit_vel` 0.5 rad;
+    /// - derivative filter `k_f` 0.9 (19 ms).
     ///
     /// Stability of the discrete velocity loop needs roughly `kp_vel·dt / J_eff < 1`, `J_eff` the
-    /// joint's inertia plus armature: J1–J4 need `J_eff` > 0.08 kg·m², J5–J7 > 0.016 kg·m².
-    fn default() -> Self {
-        let per_joint = |big: f64, small: f64| -> Vec<f64> {
-            (0..GEN3_JOINTS)
-                .map(|j| if j < 4 { big } else { small })
-                .collect()
+    /// joint's inertia plus armature: J1–J4 need `J_eff` > 0.12 kg·m², J5–J7 > 0.024 kg·m².
+    pub fn gen3_500hz() -> Self {
+        let all = |v: f64| vec![v; NQ];
+        // J1–J4 are the Gen3's large actuators, J5–J7 its small ones.
+        let large_small = |large: f64, small: f64| -> Vec<f64> {
+            (0..NQ).map(|j| if j < 4 { large } else { small }).collect()
         };
-        let all = |v: f64| vec![v; GEN3_JOINTS];
         Self {
-            kp_pos: all(20.0),
-            ki_pos: all(0.0),
+            kp_pos: all(25.0),
+            ki_pos: all(2.0),
             kd_pos: all(0.0),
-            kp_vel: per_joint(40.0, 8.0),
-            ki_vel: per_joint(200.0, 40.0),
+            kp_vel: large_small(60.0, 12.0),
+            ki_vel: large_small(20.0, 4.0),
             kd_vel: all(0.0),
             k_f: all(0.9),
             integral_limit_pos: all(0.1),
-            integral_limit_vel: all(0.2),
+            integral_limit_vel: all(0.5),
         }
     }
-}
 
-impl CascadePidGains {
     /// The same gains on every one of `n_joints` joints.
     #[allow(clippy::too_many_arguments)]
     pub fn uniform(

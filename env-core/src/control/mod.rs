@@ -7,4 +7,4 @@
 mod cascade_pid;
 
 pub(crate) use cascade_pid::cascade_pid_unchecked;
-pub use cascade_pid::{cascade_pid, CascadePidGains, CascadePidState, GEN3_JOINTS};
+pub use cascade_pid::{cascade_pid, CascadePidGains, CascadePidState};

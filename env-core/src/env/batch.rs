@@ -1,12 +1,12 @@
 //! N environments of one configuration stepped in parallel on a dedicated rayon pool (the vector env's
-//! core, DESIGN §4).
+//! core, docs/architecture.md).
 //!
 //! The batch owns its envs and a `ThreadPool` of a fixed size; `step` validates the whole batch first
 //! (shapes, non-finite actions, envs that need a reset), so on error nothing has been stepped, then steps
 //! every env in parallel writing into caller-owned, row-major buffers. Env `i` is seeded with `seed + i`
 //! and depends on nothing else, so its trajectory is the same for every batch size and thread count.
-//! Autoreset is left to the caller ([`BatchEnv::reset_one`]); the last [`StepInfo`] of each env is kept
-//! for info dicts.
+//! Autoreset is left to the caller ([`BatchEnv::reset_one`]); each env keeps the [`StepInfo`] of its
+//! last reset or step ([`Env::info`]) for info dicts.
 
 use rayon::prelude::*;
 use rayon::ThreadPool;
@@ -18,7 +18,6 @@ use crate::error::{Error, Result};
 #[derive(Debug)]
 pub struct BatchEnv {
     envs: Vec<Env>,
-    infos: Vec<Option<StepInfo>>,
     pool: ThreadPool,
     threads: usize,
     obs_size: usize,
@@ -60,7 +59,6 @@ impl BatchEnv {
             })?;
         Ok(Self {
             envs,
-            infos: vec![None; n],
             pool,
             threads,
             obs_size,
@@ -97,24 +95,23 @@ impl BatchEnv {
         &self.envs[i]
     }
 
-    /// Environment `i`, mutably (e.g. for `set_state`; its kept info is cleared).
+    /// Environment `i`, mutably (e.g. for `set_state`).
     ///
     /// # Errors
     /// [`Error::InvalidOption`] if `i` is out of range.
     pub fn env_mut(&mut self, i: usize) -> Result<&mut Env> {
         self.check_index(i)?;
-        self.infos[i] = None;
         Ok(&mut self.envs[i])
     }
 
-    /// The last step's info of every env (`None` before its first step after a reset).
-    pub fn infos(&self) -> &[Option<StepInfo>] {
-        &self.infos
+    /// The info of every env's last reset or step ([`Env::info`]; `None` before its first reset).
+    pub fn infos(&self) -> impl ExactSizeIterator<Item = Option<&StepInfo>> {
+        self.envs.iter().map(Env::info)
     }
 
-    /// The last step's info of env `i`.
+    /// The info of env `i`'s last reset or step (`None` before its first reset or out of range).
     pub fn info(&self, i: usize) -> Option<&StepInfo> {
-        self.infos.get(i).and_then(Option::as_ref)
+        self.envs.get(i).and_then(Env::info)
     }
 
     /// Whether env `i` needs a reset before it can step.
@@ -153,7 +150,6 @@ impl BatchEnv {
                 .map(|(i, env)| env.reset(seed.wrapping_add(i as u64), options).map(|_| ()))
                 .collect()
         });
-        self.infos.iter_mut().for_each(|info| *info = None);
         results.into_iter().collect()
     }
 
@@ -171,7 +167,6 @@ impl BatchEnv {
     /// As [`BatchEnv::reset_one`].
     pub fn reset_one_with(&mut self, i: usize, seed: u64, options: ResetOptions) -> Result<&[f32]> {
         self.check_index(i)?;
-        self.infos[i] = None;
         self.envs[i].reset(seed, options)
     }
 
@@ -299,11 +294,9 @@ impl BatchEnv {
         }
         let obs_size = self.obs_size;
         let envs = &mut self.envs;
-        let infos = &mut self.infos;
         self.pool.install(|| {
             (
                 envs.par_iter_mut().enumerate(),
-                infos.par_iter_mut(),
                 actions.par_chunks_exact(ACTION_SIZE),
                 obs_out.par_chunks_exact_mut(obs_size),
                 reward_out.par_iter_mut(),
@@ -312,7 +305,7 @@ impl BatchEnv {
             )
                 .into_par_iter()
                 .try_for_each(
-                    |((i, env), info, action, obs, reward, terminated, truncated)| {
+                    |((i, env), action, obs, reward, terminated, truncated)| {
                         if !on(i) {
                             return Ok(());
                         }
@@ -321,7 +314,6 @@ impl BatchEnv {
                         *reward = r.reward;
                         *terminated = r.terminated;
                         *truncated = r.truncated;
-                        *info = Some(r.info);
                         Ok(())
                     },
                 )

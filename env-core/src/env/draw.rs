@@ -9,7 +9,8 @@ use crate::scene::avatar::{GeomRole, GeomShape};
 use crate::scene::collision_world::{finger_width, FINGER_RADIUS, FINGER_Z};
 use crate::scene::grasp::Holder;
 
-use super::world::{SimState, World};
+use super::state::SimState;
+use super::world::World;
 use super::{sub_goals, EnvConfig};
 
 const SKIN: Rgb = [222, 170, 135];
@@ -30,7 +31,7 @@ fn segment(pose: &Isometry3<f64>, half_length: f64) -> (Point3<f64>, Point3<f64>
 pub fn draw_scene(world: &World, state: &SimState, config: &EnvConfig, scene: &mut Scene) {
     scene.clear();
     // The worker and the backpack.
-    for (gi, g) in world.avatar.geoms.iter().enumerate() {
+    for (gi, g) in world.model.avatar.geoms.iter().enumerate() {
         if !g.visible || g.role == GeomRole::Support {
             continue;
         }
@@ -57,26 +58,18 @@ pub fn draw_scene(world: &World, state: &SimState, config: &EnvConfig, scene: &m
     }
     // The arms: link capsules from forward kinematics, gripper body and fingers.
     for arm in 0..2 {
-        let base = &world.world_from_base[arm];
-        let data = &world.arm_data[arm];
-        let last = world.arm.capsules.len() - 1;
-        for (k, c) in world.arm.capsules.iter().enumerate() {
+        let base = &world.data.world_from_base[arm];
+        let data = &world.data.arms[arm];
+        let last = world.model.arm.capsules.len() - 1;
+        for (k, c) in world.model.arm.capsules.iter().enumerate() {
             let r = &data.base_r_link[c.frame];
             let p = &data.base_p_link[c.frame];
             let a = base * Point3::from(p + r * c.a);
             let b = base * Point3::from(p + r * c.b);
             scene.capsule(a, b, c.radius, if k == last { GRIPPER } else { ARM[arm] });
         }
-        let holder = if arm == 0 {
-            Holder::MainGripper
-        } else {
-            Holder::SecondaryGripper
-        };
-        let width = finger_width(
-            state.gripper[arm],
-            state.grasps.holds(holder),
-            config.tube.radius,
-        );
+        let holding = state.grasps.holds(Holder::gripper(arm));
+        let width = finger_width(state.gripper[arm], holding, config.tube.radius);
         let tool = base * data.base_from_tool;
         for sign in [1.0, -1.0] {
             let y = sign * 0.5 * width;
@@ -97,7 +90,7 @@ pub fn draw_scene(world: &World, state: &SimState, config: &EnvConfig, scene: &m
         TUBE,
     );
     // Sub-goal markers of the active arm.
-    let goals = sub_goals(world, state, config);
+    let goals = sub_goals(state);
     for (active, p) in [
         (goals.active[0], goals.main),
         (goals.active[1], goals.secondary),

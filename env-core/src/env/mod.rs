@@ -1,72 +1,50 @@
 //! The SRL environment: `reset(seed, options)` and `step(action)` over the scene, the task's stage
-//! machine, observation, reward and episode end (DESIGN §4).
+//! machine, observation, reward and episode end (docs/architecture.md).
 //!
-//! `step` reads like a recipe: validate the action (nothing is applied on error) → set arm commands →
-//! `frame_skip` × (worker script → physics step) → failure checks → observation → reward → info.
+//! [`Env::step`] is a recipe, in this order:
+//! 1. check the action (nothing is applied on error) and that the episode runs;
+//! 2. set the arms' commands from the clipped action;
+//! 3. `frame_skip` × (worker script and stage machine → physics step), stopping early on divergence
+//!    or the episode's end;
+//! 4. contacts and the worker's geoms on the final state;
+//! 5. the step's measures, computed once: tracing error and sub-goals;
+//! 6. failure detection, then the episode's end (terminated / truncated) and the tracing metrics;
+//! 7. reward;
+//! 8. observation and info.
 
 pub mod batch;
 pub mod config;
+pub mod data;
 pub mod draw;
+pub mod failure;
+pub mod info;
+pub mod model;
 pub mod observation;
 pub mod reset;
 pub mod reward;
 pub mod script;
 pub mod stages;
+pub mod state;
+pub mod tracing;
 pub mod world;
 
 pub use config::{ControlMode, EnvConfig, Randomization, RewardWeights};
+pub use data::SceneData;
+pub use failure::Failure;
+pub use info::{StepInfo, StepResult};
+pub use model::SceneModel;
 pub use observation::{ObservationLayout, SubGoals};
 pub use reward::RewardTerms;
-pub use world::{SimState, World};
+pub use state::{EpisodeStatus, Metrics, SimState};
+pub use tracing::{carrying_hand, sub_goals, tracing_offset, tracking_error_yz};
+pub use world::World;
 
 use crate::error::{Error, Result};
 use crate::model::NQ;
-use crate::scene::avatar::Side;
-use crate::scene::grasp::Holder;
-use crate::task::poses::tracing_target;
 use crate::task::Stage;
-
-use script::{RIGHT_HAND_ARC, SECONDARY_GRIPPER_OFFSET};
 
 /// Number of action channels: per arm 7 joints + 1 gripper.
 pub const ACTION_SIZE: usize = 16;
-
-/// Everything `step` reports besides the observation.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StepInfo {
-    /// Stage after the step (1-based number in `stage.number()`).
-    pub stage: Stage,
-    /// Whether the task variant was completed.
-    pub is_success: bool,
-    /// 1 if a robot–human contact happened during the step (Safety-Gymnasium style), else 0.
-    pub cost: f64,
-    /// Robot–human distance at the end of the step (m).
-    pub min_human_distance: f64,
-    /// y–z distance between the main tool centre point and the carrying hand (m; NaN outside stages 3–6).
-    pub tracking_error_yz: f64,
-    /// Force on the tube from each holder `[right hand, left hand, main gripper, secondary gripper]` (N, world).
-    pub grasp_forces: [[f64; 3]; 4],
-    /// The reward's terms.
-    pub reward_terms: RewardTerms,
-    /// Why the episode failed, if it did (`"human_contact"`, `"tube_dropped"`, `"main_grasp_lost"`,
-    /// `"tracing_lost"`, `"secondary_grasp_lost"`, `"diverged"`).
-    pub failure: Option<&'static str>,
-    /// Diverged-simulation message, if the episode ended on an invalid state.
-    pub error: Option<String>,
-}
-
-/// Result of one `step`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StepResult {
-    /// Total reward.
-    pub reward: f64,
-    /// Episode ended by success or failure.
-    pub terminated: bool,
-    /// Episode ended by the step limit.
-    pub truncated: bool,
-    /// Details.
-    pub info: StepInfo,
-}
 
 /// Options of `reset`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -83,14 +61,22 @@ pub struct Env {
     state: Option<SimState>,
     layout: ObservationLayout,
     obs: Vec<f32>,
-    truncated: bool,
+    info: Option<StepInfo>,
+}
+
+/// What the physics steps of one env step produced.
+struct Frames {
+    /// Stages completed during the step.
+    completed: usize,
+    /// The divergence message, if the physics stopped on an invalid state.
+    diverged: Option<String>,
 }
 
 impl Env {
     /// Builds an environment (validating the configuration).
     pub fn new(config: EnvConfig) -> Result<Self> {
         config.validate()?;
-        let world = reset::build_world(&config)?;
+        let world = World::new(SceneModel::build(&config)?);
         let layout = ObservationLayout::new();
         let obs = vec![0.0; layout.size];
         Ok(Self {
@@ -99,7 +85,7 @@ impl Env {
             state: None,
             layout,
             obs,
-            truncated: false,
+            info: None,
         })
     }
 
@@ -108,7 +94,7 @@ impl Env {
         &self.config
     }
 
-    /// The constant world (models and scratch).
+    /// The scene: constant models and the data the steps write.
     pub fn world(&self) -> &World {
         &self.world
     }
@@ -126,6 +112,13 @@ impl Env {
     /// The last observation.
     pub fn observation(&self) -> &[f32] {
         &self.obs
+    }
+
+    /// The info of the last `reset`, `step` or `set_state` (`None` before the first reset). After a
+    /// reset or `set_state` it describes that state: its stage, success, failure and error, the
+    /// robot–human distance, tracing error and grasp forces, with cost 0 and zero reward terms.
+    pub fn info(&self) -> Option<&StepInfo> {
+        self.info.as_ref()
     }
 
     /// Starts an episode from `seed`.
@@ -151,9 +144,7 @@ impl Env {
             }
         };
         let state = reset::initial_state(&mut self.world, &self.config, seed, stage)?;
-        self.state = Some(state);
-        self.truncated = false;
-        self.refresh_observation();
+        self.start_from(state);
         Ok(&self.obs)
     }
 
@@ -162,120 +153,44 @@ impl Env {
         self.state.as_ref().is_none_or(|s| s.status.done)
     }
 
-    /// Advances one environment step (`frame_skip` physics steps).
+    /// Advances one environment step (`frame_skip` physics steps), in the order of the module docs.
     ///
     /// # Errors
     /// [`Error::WrongLength`] / [`Error::NonFinite`] for a bad action (nothing is changed);
     /// [`Error::InvalidCall`] before `reset` or after the episode ended.
     pub fn step(&mut self, action: &[f32]) -> Result<StepResult> {
-        if action.len() != ACTION_SIZE {
-            return Err(Error::WrongLength {
-                name: "action",
-                got: action.len(),
-                expected: ACTION_SIZE,
-            });
-        }
-        if let Some(index) = action.iter().position(|a| !a.is_finite()) {
-            return Err(Error::NonFinite {
-                name: "action",
-                index,
-            });
-        }
-        let Some(state) = self.state.as_mut() else {
-            return Err(Error::InvalidCall("step() called before reset()".into()));
-        };
-        if state.status.done {
-            return Err(Error::InvalidCall(
-                "step() called after the episode ended; call reset()".into(),
-            ));
-        }
-        let config = &self.config;
-        let world = &mut self.world;
-        // 1. Commands from the clipped action.
+        // 1. Check the action and that the episode runs.
+        check_action(action)?;
+        let state = running_state(&mut self.state)?;
+        let (config, world) = (&self.config, &mut self.world);
+        // 2. Commands from the clipped action.
         apply_action(world, state, config, action);
-        // 2. Physics, with the worker's script and the stage machine at physics rate.
-        world.contact_in_step = false;
-        world.effort_in_step = 0.0;
-        let mut completed = 0;
-        let mut error = None;
-        for _ in 0..config.frame_skip {
-            completed += stages::drive_worker(world, state, config);
-            world::physics_step(world, state, config);
-            if let Err(e) = world::check_state(state) {
-                error = Some(e);
-                break;
-            }
-            if state.status.done {
-                break;
-            }
-        }
-        state.steps += 1;
-        world::refresh_worker_geoms(world, state);
-        if error.is_none() {
-            world::contact_check(world, state, config);
-        }
-        // 3. Failures.
-        let mut failure: Option<&'static str> = None;
-        if let Some(e) = &error {
-            failure = Some("diverged");
-            state.status.error = Some(Error::Diverged(e.clone()).to_string());
-        } else if !state.status.success {
-            if world.contact_in_step && config.terminate_on_contact {
-                failure = Some("human_contact");
-            } else if state.lifted && state.grasps.count() == 0 {
-                failure = Some("tube_dropped");
-            } else if state.stage >= Stage::Stand && !state.grasps.holds(Holder::MainGripper) {
-                failure = Some("main_grasp_lost");
-            } else if tracking_error_yz(world, state) > config.tracing_tolerance {
-                // The worker carries the tube; a gripper that does not follow the hand is dragged along.
-                failure = Some("tracing_lost");
-            } else if state.stage == Stage::Install
-                && state.script.phase >= 1
-                && !state.grasps.holds(Holder::SecondaryGripper)
-            {
-                failure = Some("secondary_grasp_lost");
-            }
-        }
-        if let Some(reason) = failure {
-            // A borrowed static string: ending an episode allocates nothing either.
-            state.status.failure = Some(std::borrow::Cow::Borrowed(reason));
-            state.status.done = true;
-        }
-        let terminated = state.status.done;
-        let truncated = !terminated && state.steps >= config.max_episode_steps;
-        if truncated {
-            state.status.done = true;
-        }
-        // 4. Tracing measure (stages 3–6, main gripper holding).
+        // 3. Physics, with the worker's script and the stage machine at physics rate.
+        let frames = simulate_frames(world, state, config);
+        // 4. Contacts (unless diverged) and the worker's geoms, on the final state.
+        finish_frames(world, state, config, frames.diverged.is_none());
+        // 5. The step's measures, once for failure, reward, observation and info.
         let tracking = tracking_error_yz(world, state);
-        if tracking.is_finite() {
-            let m = &mut state.metrics;
-            m.max_tracking_error_yz = m.max_tracking_error_yz.max(tracking);
-            m.tracking_sq_sum += tracking * tracking;
-            m.tracking_samples += 1;
-        }
-        // 5. Reward.
-        let goals = sub_goals(world, state, config);
-        let terms = reward::compute(world, state, config, &goals, completed, tracking, failure);
-        self.truncated = truncated;
-        let mut grasp_forces = [[0.0; 3]; 4];
-        for h in Holder::ALL {
-            if let Some(g) = state.grasps.slots[h as usize] {
-                grasp_forces[h as usize] = [g.force.x, g.force.y, g.force.z];
-            }
-        }
-        let info = StepInfo {
-            stage: state.stage,
-            is_success: state.status.success,
-            cost: if world.contact_in_step { 1.0 } else { 0.0 },
-            min_human_distance: world.human_distance,
-            tracking_error_yz: tracking,
-            grasp_forces,
-            reward_terms: terms,
+        let goals = sub_goals(state);
+        // 6. Failure, the episode's end, the tracing metrics.
+        let (data, diverged) = (&world.data, frames.diverged.is_some());
+        let failure = failure::detect_failure(data, state, config, diverged, tracking);
+        let (terminated, truncated) = end_episode(state, config, failure, frames.diverged);
+        state.metrics.record_tracking(tracking);
+        // 7. Reward.
+        let terms = reward::compute(
+            data,
+            state,
+            config,
+            &goals,
+            frames.completed,
+            tracking,
             failure,
-            error: state.status.error.clone(),
-        };
-        self.refresh_observation();
+        );
+        // 8. Observation and info.
+        write_observation(world, state, &goals, &mut self.obs);
+        let info = StepInfo::of_state(world, state, tracking, terms);
+        self.info = Some(info.clone());
         Ok(StepResult {
             reward: terms.total(),
             terminated,
@@ -284,12 +199,14 @@ impl Env {
         })
     }
 
-    fn refresh_observation(&mut self) {
-        if let Some(state) = self.state.as_ref() {
-            let goals = sub_goals(&self.world, state, &self.config);
-            let nominal = state.episode.durations[state.stage as usize];
-            observation::write_observation(&self.world, state, &goals, nominal, &mut self.obs);
-        }
+    /// Makes `state` current: fresh per-step outputs, its observation and its info.
+    fn start_from(&mut self, state: SimState) {
+        self.world.data.clear_step_outputs();
+        write_observation(&self.world, &state, &sub_goals(&state), &mut self.obs);
+        let tracking = tracking_error_yz(&self.world, &state);
+        let info = StepInfo::of_state(&self.world, &state, tracking, RewardTerms::default());
+        self.info = Some(info);
+        self.state = Some(state);
     }
 
     /// The whole simulation state as JSON (serde), for resuming, inspecting or resetting to it.
@@ -311,7 +228,7 @@ impl Env {
     pub fn set_state(&mut self, json: &str) -> Result<()> {
         let state: SimState =
             serde_json::from_str(json).map_err(|e| Error::InvalidState(e.to_string()))?;
-        if state.avatar.world_from_geom.len() != self.world.avatar.geoms.len()
+        if state.avatar.world_from_geom.len() != self.world.model.avatar.geoms.len()
             || state.pid.iter().any(|p| p.n_joints() != NQ)
         {
             return Err(Error::InvalidState(
@@ -320,18 +237,106 @@ impl Env {
         }
         world::check_state(&state).map_err(Error::InvalidState)?;
         self.world.refresh_kinematics(&state);
-        self.world.human_distance = self
+        self.world.data.human_distance = self
             .world
             .refresh_collision(&state, self.config.tube.radius);
-        self.state = Some(state);
-        self.refresh_observation();
+        self.start_from(state);
         Ok(())
     }
 }
 
+/// Checks an action's length and values.
+fn check_action(action: &[f32]) -> Result<()> {
+    if action.len() != ACTION_SIZE {
+        return Err(Error::WrongLength {
+            name: "action",
+            got: action.len(),
+            expected: ACTION_SIZE,
+        });
+    }
+    match action.iter().position(|a| !a.is_finite()) {
+        Some(index) => Err(Error::NonFinite {
+            name: "action",
+            index,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The state of a running episode, or why `step` cannot be called now.
+fn running_state(state: &mut Option<SimState>) -> Result<&mut SimState> {
+    match state {
+        None => Err(Error::InvalidCall("step() called before reset()".into())),
+        Some(s) if s.status.done => Err(Error::InvalidCall(
+            "step() called after the episode ended; call reset()".into(),
+        )),
+        Some(s) => Ok(s),
+    }
+}
+
+/// `frame_skip` × (worker script and stage machine → physics step), stopping early on divergence or
+/// the episode's end; then counts the env step.
+fn simulate_frames(world: &mut World, state: &mut SimState, config: &EnvConfig) -> Frames {
+    world.data.clear_step_outputs();
+    let mut frames = Frames {
+        completed: 0,
+        diverged: None,
+    };
+    for _ in 0..config.frame_skip {
+        frames.completed += stages::drive_worker(world, state, config);
+        world::physics_step(world, state, config);
+        if let Err(e) = world::check_state(state) {
+            frames.diverged = Some(e);
+            break;
+        }
+        if state.status.done {
+            break;
+        }
+    }
+    state.steps += 1;
+    frames
+}
+
+/// The worker's geoms, then (on a valid state) the contacts, once per env step.
+fn finish_frames(world: &mut World, state: &mut SimState, config: &EnvConfig, valid: bool) {
+    world::refresh_worker_geoms(world, state);
+    if valid {
+        world::contact_check(world, state, config);
+    }
+}
+
+/// Records the step's `failure` (and divergence message) in the status and decides the episode's
+/// end: `(terminated, truncated)`.
+fn end_episode(
+    state: &mut SimState,
+    config: &EnvConfig,
+    failure: Option<Failure>,
+    diverged: Option<String>,
+) -> (bool, bool) {
+    if let Some(e) = diverged {
+        state.status.error = Some(Error::Diverged(e).to_string());
+    }
+    if let Some(f) = failure {
+        state.status.failure = Some(f);
+        state.status.done = true;
+    }
+    let terminated = state.status.done;
+    let truncated = !terminated && state.steps >= config.max_episode_steps;
+    if truncated {
+        state.status.done = true;
+    }
+    (terminated, truncated)
+}
+
+/// Writes the observation of `state` with its sub-goals into `obs`.
+fn write_observation(world: &World, state: &SimState, goals: &SubGoals, obs: &mut [f32]) {
+    let nominal = state.episode.durations.of(state.stage);
+    observation::write_observation(world, state, goals, nominal, obs);
+}
+
 /// Sets gripper targets and joint targets / torques from a (validated) action, clipped to [−1, 1].
 fn apply_action(world: &World, state: &mut SimState, config: &EnvConfig, action: &[f32]) {
-    let arm = &world.arm;
+    let arm = &world.model.arm;
     // The joint targets move no faster than the joints' velocity limits (Kinova's controller does the same).
     let control_dt = config.dt * config.frame_skip as f64;
     let max_step: [f64; NQ] = std::array::from_fn(|j| arm.velocity_limit[j] * control_dt);
@@ -375,70 +380,4 @@ pub fn wrap_angle(a: f64) -> f64 {
         w -= two_pi;
     }
     w
-}
-
-/// The carrying hand in stages 3–8: the left once it holds and the right has let go.
-pub fn carrying_hand(state: &SimState) -> Holder {
-    if state.grasps.holds(Holder::LeftHand) && !state.grasps.holds(Holder::RightHand) {
-        Holder::LeftHand
-    } else {
-        Holder::RightHand
-    }
-}
-
-/// The main gripper's tracing offset along x behind the carrying hand (m): the two anchors' distance
-/// along the tube (1 m for the right hand).
-pub fn tracing_offset(state: &SimState, hand: Holder) -> f64 {
-    let hand_arc = state.grasps.slots[hand as usize].map_or(RIGHT_HAND_ARC, |g| g.arc);
-    let main_arc = state.grasps.slots[Holder::MainGripper as usize]
-        .map_or(hand_arc - script::MAIN_GRIPPER_OFFSET, |g| g.arc);
-    hand_arc - main_arc
-}
-
-fn hand_side(h: Holder) -> Side {
-    if h == Holder::LeftHand {
-        Side::Left
-    } else {
-        Side::Right
-    }
-}
-
-/// y–z distance between the main tool centre point and the carrying hand in stages 3–6 while the main
-/// gripper holds; NaN otherwise.
-pub fn tracking_error_yz(world: &World, state: &SimState) -> f64 {
-    if !(state.stage.is_tracing() && state.grasps.holds(Holder::MainGripper)) {
-        return f64::NAN;
-    }
-    let hand = state.avatar.hand(hand_side(carrying_hand(state)));
-    let tool = world.tool[0];
-    ((tool.y - hand.y).powi(2) + (tool.z - hand.z).powi(2)).sqrt()
-}
-
-/// The current sub-goals (DESIGN §4): the main arm's grasp point or tracing target and the secondary
-/// arm's grasp point on the tube's front part.
-pub fn sub_goals(_world: &World, state: &SimState, _config: &EnvConfig) -> SubGoals {
-    let tube = &state.tube;
-    let main = if state.grasps.holds(Holder::MainGripper) {
-        let hand = carrying_hand(state);
-        tracing_target(
-            &state.avatar.hand(hand_side(hand)),
-            tracing_offset(state, hand),
-        )
-    } else {
-        tube.axis_point(RIGHT_HAND_ARC - script::MAIN_GRIPPER_OFFSET)
-    };
-    let left_arc = state.grasps.slots[Holder::LeftHand as usize].map(|g| g.arc);
-    let secondary = match (
-        state.grasps.slots[Holder::SecondaryGripper as usize],
-        left_arc,
-    ) {
-        (Some(g), _) => tube.axis_point(g.arc),
-        (None, Some(arc)) => tube.axis_point(arc + SECONDARY_GRIPPER_OFFSET),
-        (None, None) => tube.axis_point(RIGHT_HAND_ARC + SECONDARY_GRIPPER_OFFSET),
-    };
-    SubGoals {
-        main,
-        secondary,
-        active: [state.stage <= Stage::Carry, state.stage >= Stage::Secure],
-    }
 }

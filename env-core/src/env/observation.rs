@@ -10,7 +10,8 @@ use crate::scene::avatar::{Side, NUM_CHANNELS};
 use crate::scene::grasp::Holder;
 use crate::task::Stage;
 
-use super::world::{SimState, World};
+use super::state::SimState;
+use super::world::World;
 
 /// Indices of the continuous joints (J1, J3, J5, J7) and the limited ones (J2, J4, J6).
 pub const CONTINUOUS: [usize; 4] = [0, 2, 4, 6];
@@ -209,9 +210,9 @@ pub fn write_observation(
         }
         out[k] = state.gripper[arm] as f32;
         k += 1;
-        push3(out, &mut k, &world.tool[arm].coords);
+        push3(out, &mut k, &world.data.tool[arm].coords);
         let tool_rot =
-            world.world_from_base[arm].rotation * world.arm_data[arm].base_from_tool.rotation;
+            world.data.world_from_base[arm].rotation * world.data.arms[arm].base_from_tool.rotation;
         push_rot6(out, &mut k, &tool_rot);
         for j in 0..NQ {
             out[k] = state.joint_target[arm][j] as f32;
@@ -241,7 +242,7 @@ pub fn write_observation(
         k += 1;
     }
     for h in Holder::ALL {
-        out[k] = state.grasps.slots[h as usize].map_or(0.0, |g| g.arc as f32);
+        out[k] = state.grasps.get(h).map_or(0.0, |g| g.arc as f32);
         k += 1;
     }
     for st in Stage::ALL {
@@ -266,8 +267,12 @@ pub fn write_observation(
 pub fn hand_velocity(world: &World, state: &SimState, side: Side) -> Vector3<f64> {
     let [a, b, c] = side.arm_channels();
     let q = &state.avatar.q;
-    let (_, jac) =
-        crate::scene::avatar::hand_position_jacobian(&world.avatar, q[0], side, [q[a], q[b], q[c]]);
+    let (_, jac) = crate::scene::avatar::hand_position_jacobian(
+        &world.model.avatar,
+        q[0],
+        side,
+        [q[a], q[b], q[c]],
+    );
     let qd = Vector3::new(state.avatar.qd[a], state.avatar.qd[b], state.avatar.qd[c]);
     jac * qd + Vector3::new(0.0, 0.0, state.avatar.qd[0])
 }

@@ -6,14 +6,13 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::collision::{any_within, CollisionData, GroupMask, PairFilter};
+use crate::collision::{any_within, GroupMask, PairFilter};
 use crate::control::CascadePidState;
-use crate::dynamics::{ArmData, ArmState, StepParams};
+use crate::dynamics::ArmState;
 use crate::error::{Error, Result};
 use crate::ik::{limit_clearance, solve_ik, IkOptions, IkWorkspace};
 use crate::model::{ArmModel, NQ};
 use crate::scene::avatar::{hand_position, AvatarData, AvatarModel, Side};
-use crate::scene::collision_world::build_collision_world;
 use crate::scene::grasp::{Grasp, Grasps, Holder};
 use crate::scene::tube::TubeState;
 use crate::task::poses::{grasp_candidates, grasp_orientation, tracing_orientation};
@@ -21,12 +20,11 @@ use crate::task::Stage;
 
 use super::config::EnvConfig;
 use super::script::{
-    draw_episode, key, key_at_stage_start, left_exchange_reach, tube_centre_for, ScriptState,
-    MAIN_GRIPPER_OFFSET, RIGHT_HAND_ARC, SECONDARY_GRIPPER_OFFSET,
+    arm_of, draw_episode, key, key_at_stage_start, left_exchange_reach, tube_centre_for, with_arm,
+    ScriptState, MAIN_GRIPPER_OFFSET, RIGHT_HAND_ARC, SECONDARY_GRIPPER_OFFSET,
 };
-use super::world::{
-    arm_side, default_pid_gains, holder_point, EpisodeStatus, Metrics, SimState, World,
-};
+use super::state::{EpisodeStatus, Metrics, SimState};
+use super::world::World;
 
 /// Clearance kept from the joint limits by the folded start pose (rad).
 const FOLD_MARGIN: f64 = 1e-3;
@@ -47,35 +45,6 @@ pub fn folded_pose(arm: &ArmModel, which: usize) -> [f64; NQ] {
     ]
 }
 
-/// Builds the constant world for `config`.
-pub fn build_world(config: &EnvConfig) -> Result<World> {
-    let arm = ArmModel::gen3();
-    let avatar = AvatarModel::default();
-    let (collision, geoms) = build_collision_world(&arm, &avatar, &config.tube)?;
-    let collision_data = CollisionData::new(&collision);
-    let step_params = StepParams {
-        armature: config.armature,
-        damping: config.joint_damping,
-        torque_limit: config.torque_limit,
-    };
-    Ok(World {
-        arm_data: [ArmData::new(&arm), ArmData::new(&arm)],
-        arm,
-        avatar,
-        collision,
-        geoms,
-        step_params,
-        pid_gains: default_pid_gains(),
-        collision_data,
-        world_from_base: [Isometry3::identity(); 2],
-        tool: [Point3::origin(); 2],
-        human_distance: f64::INFINITY,
-        contact_in_step: false,
-        effort_in_step: 0.0,
-        holding_masked: [None; 2],
-    })
-}
-
 #[allow(clippy::too_many_arguments)]
 /// Solves arm `which` onto the tool pose `(point, orientation)` (world) without touching the human, the
 /// other arm or the floor; tries the warm start first, then seeded restarts.
@@ -89,10 +58,10 @@ fn solve_arm_onto(
     any_approach: bool,
     rng: &mut ChaCha8Rng,
 ) -> Result<()> {
-    let mut ws = IkWorkspace::new(&world.arm);
-    let base = state.avatar.world_from_mount(arm_side(which));
+    let mut ws = IkWorkspace::new(&world.model.arm);
+    let base = state.avatar.world_from_mount(Holder::gripper(which).side());
     let options = IkOptions::default();
-    let seed = folded_pose(&world.arm, which);
+    let seed = folded_pose(&world.model.arm, which);
     // A parallel gripper grasps the tube equally well turned by π about its approach axis; for the
     // secondary arm's grasp any approach about the tube axis will do (its candidates, in order).
     let flipped = orientation
@@ -117,15 +86,15 @@ fn solve_arm_onto(
         let mut q0 = seed;
         if attempt > 1 {
             for (i, q) in q0.iter_mut().enumerate() {
-                let (lo, hi) = if world.arm.is_limited(i) {
-                    (world.arm.lower[i], world.arm.upper[i])
+                let (lo, hi) = if world.model.arm.is_limited(i) {
+                    (world.model.arm.lower[i], world.model.arm.upper[i])
                 } else {
                     (-std::f64::consts::PI, std::f64::consts::PI)
                 };
                 *q = rand::Rng::random_range(rng, lo..hi);
             }
         }
-        let r = solve_ik(&world.arm, &mut ws, &target, &q0, &options, rng);
+        let r = solve_ik(&world.model.arm, &mut ws, &target, &q0, &options, rng);
         if !r.success {
             continue;
         }
@@ -135,8 +104,15 @@ fn solve_arm_onto(
         };
         world.refresh_kinematics(state);
         world.refresh_collision(state, config.tube.radius);
-        if any_within(&world.collision, &mut world.collision_data, 0.02, &filter).is_none() {
-            let clearance = limit_clearance(&world.arm, &r.q);
+        if any_within(
+            &world.model.collision,
+            &mut world.data.collision,
+            0.02,
+            &filter,
+        )
+        .is_none()
+        {
+            let clearance = limit_clearance(&world.model.arm, &r.q);
             if best.is_none_or(|(_, c)| clearance > c) {
                 best = Some((r.q, clearance));
             }
@@ -163,15 +139,20 @@ pub fn initial_state(
     stage: Stage,
 ) -> Result<SimState> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let episode = draw_episode(&world.avatar, &config.tube, &config.randomization, &mut rng)?;
-    let avatar_model: &AvatarModel = &world.avatar;
+    let episode = draw_episode(
+        &world.model.avatar,
+        &config.tube,
+        &config.randomization,
+        &mut rng,
+    )?;
+    let avatar_model: &AvatarModel = &world.model.avatar;
     // The worker's configuration; for stages after the exchange, the left hand's live reach onto the
     // tube as the right hand held it raised.
     let raise_hand = hand_position(
         avatar_model,
         0.0,
         Side::Right,
-        arm_of(&episode.keys[key::RAISE]),
+        arm_of(&episode.keys[key::RAISE], Side::Right),
     );
     let tube_raised = TubeState {
         asleep: false,
@@ -182,18 +163,17 @@ pub fn initial_state(
     });
     let mut channels = key_at_stage_start(&episode, stage);
     if stage == Stage::Carry {
-        channels[4..7].copy_from_slice(&reach[4..7]);
+        channels = with_arm(channels, Side::Left, arm_of(&reach, Side::Left));
     }
     let mut avatar = AvatarData::new(avatar_model);
     avatar.set_state(avatar_model, &channels)?;
-    let left_hand_at_reach = hand_position(
-        avatar_model,
-        0.0,
-        Side::Left,
-        [reach[4], reach[5], reach[6]],
-    );
+    let left_hand_at_reach =
+        hand_position(avatar_model, 0.0, Side::Left, arm_of(&reach, Side::Left));
     let left_arc = tube_raised.closest_arc(&config.tube, &left_hand_at_reach);
-    let fold = [folded_pose(&world.arm, 0), folded_pose(&world.arm, 1)];
+    let fold = [
+        folded_pose(&world.model.arm, 0),
+        folded_pose(&world.model.arm, 1),
+    ];
     let mut state = SimState {
         time: 0.0,
         steps: 0,
@@ -235,8 +215,8 @@ pub fn initial_state(
     match stage {
         Stage::Squat => {}
         Stage::Grasp | Stage::Stand => {
-            state.hand_closed[0] = true;
-            state.grasps.slots[Holder::RightHand as usize] = Some(Grasp {
+            state.set_hand_closed(Side::Right, true);
+            *state.grasps.slot_mut(Holder::RightHand) = Some(Grasp {
                 offset: nalgebra::Vector3::zeros(),
                 arc: state.tube.closest_arc(&config.tube, &right),
                 force: Default::default(),
@@ -247,8 +227,8 @@ pub fn initial_state(
                 asleep: false,
                 ..TubeState::at_rest(tube_centre_for(&right, RIGHT_HAND_ARC))
             };
-            state.hand_closed[0] = true;
-            state.grasps.slots[Holder::RightHand as usize] = Some(Grasp {
+            state.set_hand_closed(Side::Right, true);
+            *state.grasps.slot_mut(Holder::RightHand) = Some(Grasp {
                 offset: nalgebra::Vector3::zeros(),
                 arc: RIGHT_HAND_ARC,
                 force: Default::default(),
@@ -256,8 +236,8 @@ pub fn initial_state(
         }
         Stage::Carry => {
             state.tube = tube_raised;
-            state.hand_closed[1] = true;
-            state.grasps.slots[Holder::LeftHand as usize] = Some(Grasp {
+            state.set_hand_closed(Side::Left, true);
+            *state.grasps.slot_mut(Holder::LeftHand) = Some(Grasp {
                 offset: nalgebra::Vector3::zeros(),
                 arc: left_arc,
                 force: Default::default(),
@@ -268,8 +248,8 @@ pub fn initial_state(
                 asleep: false,
                 ..TubeState::at_rest(tube_centre_for(&left, left_arc))
             };
-            state.hand_closed[1] = true;
-            state.grasps.slots[Holder::LeftHand as usize] = Some(Grasp {
+            state.set_hand_closed(Side::Left, true);
+            *state.grasps.slot_mut(Holder::LeftHand) = Some(Grasp {
                 offset: nalgebra::Vector3::zeros(),
                 arc: left_arc,
                 force: Default::default(),
@@ -278,7 +258,9 @@ pub fn initial_state(
     }
     // The arms onto their grasps.
     if stage >= Stage::Stand {
-        let main_arc = state.grasps.slots[Holder::RightHand as usize]
+        let main_arc = state
+            .grasps
+            .get(Holder::RightHand)
             .map_or(RIGHT_HAND_ARC, |g| g.arc)
             - MAIN_GRIPPER_OFFSET;
         let main_arc = if stage >= Stage::Carry {
@@ -302,7 +284,7 @@ pub fn initial_state(
             false,
             &mut rng,
         )?;
-        state.grasps.slots[Holder::MainGripper as usize] = Some(Grasp {
+        *state.grasps.slot_mut(Holder::MainGripper) = Some(Grasp {
             offset: nalgebra::Vector3::zeros(),
             arc: main_arc,
             force: Default::default(),
@@ -323,7 +305,7 @@ pub fn initial_state(
             true,
             &mut rng,
         )?;
-        state.grasps.slots[Holder::SecondaryGripper as usize] = Some(Grasp {
+        *state.grasps.slot_mut(Holder::SecondaryGripper) = Some(Grasp {
             offset: nalgebra::Vector3::zeros(),
             arc,
             force: Default::default(),
@@ -339,15 +321,11 @@ pub fn initial_state(
     }
     world.refresh_kinematics(&state);
     for h in Holder::ALL {
-        state.holder_prev[h as usize] = holder_point(world, &state, h);
+        state.holder_prev[h.index()] = world.holder_point(&state, h);
     }
-    world.human_distance = world.refresh_collision(&state, config.tube.radius);
-    state.metrics.stage_start_time[stage as usize] = 0.0;
+    world.data.human_distance = world.refresh_collision(&state, config.tube.radius);
+    state.metrics.stage_start_time[stage.index()] = 0.0;
     // The episode's RNG continues from here (a separate stream, so setup attempts never shift it).
     state.rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_5EED_5EED_5EED);
     Ok(state)
-}
-
-fn arm_of(c: &[f64; 7]) -> [f64; 3] {
-    [c[1], c[2], c[3]]
 }

@@ -3,8 +3,10 @@
 use crate::scene::grasp::Holder;
 
 use super::config::EnvConfig;
+use super::data::SceneData;
+use super::failure::Failure;
 use super::observation::SubGoals;
-use super::world::{SimState, World};
+use super::state::SimState;
 
 /// The reward's terms for one step (already weighted; their sum is the reward).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -23,7 +25,7 @@ pub struct RewardTerms {
     pub stage: f64,
     /// Success bonus.
     pub success: f64,
-    /// Penalty for losing the tube (dropped, a grasp lost, or the hand no longer traced).
+    /// Penalty for losing the tube (every failure whose [`Failure::loses_tube`] holds).
     pub drop: f64,
 }
 
@@ -53,31 +55,22 @@ impl RewardTerms {
     }
 }
 
-/// Whether a failure reason means the robot lost the tube: the drop penalty applies to every such
-/// ending, so that letting go (or being dragged off the hand) is never a cheap way out of a stage.
-pub fn loses_tube(failure: &str) -> bool {
-    matches!(
-        failure,
-        "tube_dropped" | "main_grasp_lost" | "tracing_lost" | "secondary_grasp_lost"
-    )
-}
-
 /// Computes the step's reward terms and updates the progress potential in `state`.
 pub fn compute(
-    world: &World,
+    data: &SceneData,
     state: &mut SimState,
     config: &EnvConfig,
     goals: &SubGoals,
     stages_completed: usize,
     tracking_error: f64,
-    failure: Option<&str>,
+    failure: Option<Failure>,
 ) -> RewardTerms {
     let w = &config.reward;
     // Potential: minus the distance of the active arm's tool to its sub-goal, while it is not yet holding.
     let potential = if goals.active[0] && !state.grasps.holds(Holder::MainGripper) {
-        Some(-(world.tool[0] - goals.main).norm())
+        Some(-(data.tool[0] - goals.main).norm())
     } else if goals.active[1] && !state.grasps.holds(Holder::SecondaryGripper) {
-        Some(-(world.tool[1] - goals.secondary).norm())
+        Some(-(data.tool[1] - goals.secondary).norm())
     } else {
         None
     };
@@ -98,8 +91,8 @@ pub fn compute(
         } else {
             0.0
         },
-        effort: -w.effort * world.effort_in_step / config.frame_skip as f64,
-        contact: if world.contact_in_step {
+        effort: -w.effort * data.effort_in_step / config.frame_skip as f64,
+        contact: if data.contact_in_step {
             -w.contact
         } else {
             0.0
@@ -110,7 +103,7 @@ pub fn compute(
         } else {
             0.0
         },
-        drop: if failure.is_some_and(loses_tube) {
+        drop: if failure.is_some_and(Failure::loses_tube) {
             -w.drop
         } else {
             0.0

@@ -20,8 +20,26 @@ use crate::task::Stage;
 
 use super::config::Randomization;
 
-/// Nominal stage durations (s) before randomisation; 0 for stages that wait for the robot.
-pub const NOMINAL_DURATION: [f64; 8] = [4.0, 0.0, 5.0, 8.0, 5.0, 5.0, 0.0, 2.0];
+/// One duration per stage (s), read by [`Stage`]; 0 for stages that wait for the robot. Serialised as
+/// the plain array of the eight stages' durations.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct StageDurations([f64; 8]);
+
+impl StageDurations {
+    /// Nominal stage durations before randomisation.
+    pub const NOMINAL: StageDurations = StageDurations([4.0, 0.0, 5.0, 8.0, 5.0, 5.0, 0.0, 2.0]);
+
+    /// The duration of `stage` (s).
+    pub fn of(&self, stage: Stage) -> f64 {
+        self.0[stage.index()]
+    }
+
+    /// The durations of the eight stages in order (s).
+    pub fn values(&self) -> &[f64; 8] {
+        &self.0
+    }
+}
 
 /// Deepest squat (lift channel, m below standing) the worker uses to reach the tube.
 pub const MAX_SQUAT_DEPTH: f64 = 0.74;
@@ -37,7 +55,7 @@ pub const SECONDARY_GRIPPER_OFFSET: f64 = 0.19;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeParams {
     /// Duration of each stage (s); 0 where the stage waits for the robot.
-    pub durations: [f64; 8],
+    pub durations: StageDurations,
     /// Squat depth (m, positive down).
     pub squat_depth: f64,
     /// Tube centre at the start (world; axis along x, resting on the floor).
@@ -75,15 +93,17 @@ fn perturbed(rng: &mut impl Rng, base: &Channels, spread: f64, channels: &[usize
     out
 }
 
-fn with_arm(mut c: Channels, side: Side, arm: [f64; 3]) -> Channels {
-    let o = if side == Side::Right { 1 } else { 4 };
-    c[o..o + 3].copy_from_slice(&arm);
+/// `c` with the `side` human arm's channels (shoulder1, shoulder2, elbow) set to `arm`.
+pub fn with_arm(mut c: Channels, side: Side, arm: [f64; 3]) -> Channels {
+    for (channel, value) in side.arm_channels().into_iter().zip(arm) {
+        c[channel] = value;
+    }
     c
 }
 
-fn arm_of(c: &Channels, side: Side) -> [f64; 3] {
-    let o = if side == Side::Right { 1 } else { 4 };
-    [c[o], c[o + 1], c[o + 2]]
+/// The `side` human arm's channels (shoulder1, shoulder2, elbow) of `c`.
+pub fn arm_of(c: &Channels, side: Side) -> [f64; 3] {
+    side.arm_channels().map(|channel| c[channel])
 }
 
 /// The tube centre that puts the axis point `arc` at `p`, axis along +x.
@@ -99,9 +119,9 @@ pub fn draw_episode(
     rng: &mut impl Rng,
 ) -> Result<EpisodeParams> {
     let on = r.enabled;
-    let mut durations = NOMINAL_DURATION;
+    let mut durations = StageDurations::NOMINAL;
     if on {
-        for d in durations.iter_mut().filter(|d| **d > 0.0) {
+        for d in durations.0.iter_mut().filter(|d| **d > 0.0) {
             *d *= 1.0 + rng.random_range(-r.duration_spread..=r.duration_spread);
         }
     }
@@ -146,10 +166,20 @@ pub fn draw_episode(
     let tube_start = tube_centre_for(&grip, RIGHT_HAND_ARC);
     let spread = if on { r.hand_path_spread } else { 0.0 };
     let squat = with_arm(hanging, Side::Right, right_reach);
-    let mut stand = perturbed(rng, &STAND_GRAB.channels, spread * 0.5, &[1, 2, 3]);
+    let mut stand = perturbed(
+        rng,
+        &STAND_GRAB.channels,
+        spread * 0.5,
+        &Side::Right.arm_channels(),
+    );
     stand = with_arm(stand, Side::Left, arm_of(&STAND_GRAB.channels, Side::Left));
     let raise = with_arm(
-        perturbed(rng, &STAND_HOLDUP.channels, spread, &[1, 2, 3]),
+        perturbed(
+            rng,
+            &STAND_HOLDUP.channels,
+            spread,
+            &Side::Right.arm_channels(),
+        ),
         Side::Left,
         arm_of(&STAND_GRAB.channels, Side::Left),
     );
@@ -165,7 +195,12 @@ pub fn draw_episode(
         Side::Right,
         arm_of(&STAND_GRAB.channels, Side::Right),
     );
-    let hold_left = perturbed(rng, &STAND_HOLDUP2.channels, spread * 0.5, &[4, 5, 6]);
+    let hold_left = perturbed(
+        rng,
+        &STAND_HOLDUP2.channels,
+        spread * 0.5,
+        &Side::Left.arm_channels(),
+    );
     let hold = with_arm(exchange_done, Side::Left, arm_of(&hold_left, Side::Left));
     let tremor = if on && r.tremor > 0.0 {
         let config = TremorConfig {

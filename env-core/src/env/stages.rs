@@ -1,13 +1,14 @@
 //! The task's state machine: drives the worker's script each physics step and advances the stages
 //! when their conditions hold (the worker waits for the robot where the robot must act first).
 
-use crate::scene::avatar::{Channels, CH_LIFT, STAND_GRAB};
+use crate::scene::avatar::{Channels, Side, CH_LIFT, STAND_GRAB};
 use crate::scene::grasp::Holder;
 use crate::task::Stage;
 
 use super::config::EnvConfig;
-use super::script::{key, left_exchange_reach, ScriptState};
-use super::world::{SimState, World};
+use super::script::{arm_of, key, left_exchange_reach, with_arm, ScriptState};
+use super::state::SimState;
+use super::world::World;
 
 /// How long a new robot grasp must hold before the worker moves on (s).
 pub const GRASP_SETTLE: f64 = 0.5;
@@ -30,7 +31,7 @@ fn advance(state: &mut SimState, config: &EnvConfig, completed: &mut usize) {
         let reference = state.script.reference;
         state.script = ScriptState::idle();
         state.script.reference = reference;
-        state.metrics.stage_start_time[next as usize] = state.time;
+        state.metrics.stage_start_time[next.index()] = state.time;
         state.prev_potential = None;
     }
 }
@@ -40,9 +41,12 @@ fn reference(state: &SimState) -> Channels {
     state.script.reference.unwrap_or(state.avatar.target)
 }
 
+/// Starts the worker's motion from its reference to `to` (a failure is counted in the metrics'
+/// warnings: from, to and duration are finite in every valid episode).
 fn start(state: &mut SimState, to: Channels, duration: f64) {
     let from = reference(state);
-    let _ = state.script.start_motion(from, to, duration);
+    let started = state.script.start_motion(from, to, duration);
+    state.metrics.note(started);
 }
 
 /// Drives the worker for one physics step and advances the stage machine. Returns the number of
@@ -50,16 +54,16 @@ fn start(state: &mut SimState, to: Channels, duration: f64) {
 pub fn drive_worker(world: &World, state: &mut SimState, config: &EnvConfig) -> usize {
     let mut completed = 0;
     let dt = config.dt;
-    let p = &state.episode;
-    let dur = p.durations;
-    let keys = p.keys;
+    let durations = state.episode.durations;
+    let dur = |stage| durations.of(stage);
+    let keys = state.episode.keys;
     match state.stage {
         Stage::Squat => {
             if state.script.motion.is_none() {
-                start(state, keys[key::SQUAT], dur[0]);
+                start(state, keys[key::SQUAT], dur(Stage::Squat));
             }
             if state.script.motion_done() {
-                state.hand_closed[0] = true;
+                state.set_hand_closed(Side::Right, true);
                 if state.grasps.holds(Holder::RightHand) {
                     advance(state, config, &mut completed);
                 }
@@ -78,13 +82,15 @@ pub fn drive_worker(world: &World, state: &mut SimState, config: &EnvConfig) -> 
         Stage::Stand | Stage::Raise | Stage::Carry => {
             if state.script.motion.is_none() {
                 let (to, d) = match state.stage {
-                    Stage::Stand => (keys[key::STAND], dur[2]),
-                    Stage::Raise => (keys[key::RAISE], dur[3]),
+                    Stage::Stand => (keys[key::STAND], dur(Stage::Stand)),
+                    Stage::Raise => (keys[key::RAISE], dur(Stage::Raise)),
                     _ => {
-                        let mut hold = keys[key::HOLD];
                         // The right arm stays where the exchange left it.
-                        hold[1..4].copy_from_slice(&reference(state)[1..4]);
-                        (hold, dur[5])
+                        let right = arm_of(&reference(state), Side::Right);
+                        (
+                            with_arm(keys[key::HOLD], Side::Right, right),
+                            dur(Stage::Carry),
+                        )
                     }
                 };
                 start(state, to, d);
@@ -97,18 +103,18 @@ pub fn drive_worker(world: &World, state: &mut SimState, config: &EnvConfig) -> 
                 if state.script.motion.is_none() {
                     let tube = state.tube;
                     let tube_model = config.tube;
-                    let reach = left_exchange_reach(&world.avatar, &reference(state), |p| {
+                    let reach = left_exchange_reach(&world.model.avatar, &reference(state), |p| {
                         tube.axis_point(tube.closest_arc(&tube_model, p))
                     });
-                    start(state, reach, 0.6 * dur[4]);
+                    start(state, reach, 0.6 * dur(Stage::Exchange));
                 } else if state.script.motion_done() {
-                    state.hand_closed[1] = true;
+                    state.set_hand_closed(Side::Left, true);
                     if state.grasps.holds(Holder::LeftHand) {
-                        state.hand_closed[0] = false;
+                        state.set_hand_closed(Side::Right, false);
                         state.script.phase = 1;
-                        let mut down = reference(state);
-                        down[1..4].copy_from_slice(&STAND_GRAB.channels[1..4]);
-                        start(state, down, 0.4 * dur[4]);
+                        let lowered = arm_of(&STAND_GRAB.channels, Side::Right);
+                        let down = with_arm(reference(state), Side::Right, lowered);
+                        start(state, down, 0.4 * dur(Stage::Exchange));
                     }
                 }
             }
@@ -133,7 +139,7 @@ pub fn drive_worker(world: &World, state: &mut SimState, config: &EnvConfig) -> 
         Stage::Install => {
             state.script.phase_time += dt;
             if state.script.phase == 0 && state.script.phase_time >= RELEASE_DELAY {
-                state.hand_closed[1] = false;
+                state.set_hand_closed(Side::Left, false);
                 state.script.phase = 1;
                 state.script.phase_time = 0.0;
             } else if state.script.phase == 1 {
@@ -143,7 +149,7 @@ pub fn drive_worker(world: &World, state: &mut SimState, config: &EnvConfig) -> 
                 if !(both && steady) {
                     state.script.phase_time = state.script.phase_time.min(0.0);
                 }
-                if state.script.phase_time >= dur[7] && both && steady {
+                if state.script.phase_time >= dur(Stage::Install) && both && steady {
                     advance(state, config, &mut completed);
                 }
             }
@@ -164,6 +170,9 @@ pub fn drive_worker(world: &World, state: &mut SimState, config: &EnvConfig) -> 
     state.episode.tremor.add_to(state.time, &mut shaken);
     shaken[CH_LIFT] = pos[CH_LIFT];
     pos = shaken;
-    let _ = state.avatar.set_reference(&world.avatar, &pos, &vel, &acc);
+    let set = state
+        .avatar
+        .set_reference(&world.model.avatar, &pos, &vel, &acc);
+    state.metrics.note(set);
     completed
 }

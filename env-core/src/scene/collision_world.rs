@@ -209,7 +209,14 @@ pub fn tube_geom_pose(tube: &TubeState) -> Isometry3<f64> {
     )
 }
 
+/// The geom indices of a [`SceneGeoms`] are those of the model built with it.
+const BUILT_TOGETHER: &str = "SceneGeoms index of the collision model it was built with";
+
 /// Writes the world pose of one arm's geoms (links and fingers) from its forward kinematics.
+///
+/// # Panics
+/// If `geoms` was not built with `model` (by [`build_collision_world`]): its indices are then not
+/// the model's geoms.
 pub fn update_arm_geoms(
     model: &CollisionModel,
     geoms: &SceneGeoms,
@@ -227,17 +234,22 @@ pub fn update_arm_geoms(
             )),
         );
         let pose = world_from_base * link * model.geoms()[gi].frame_from_geom;
-        let _ = data.set_world_from_geom(model, gi, &pose);
+        data.set_world_from_geom(model, gi, &pose)
+            .expect(BUILT_TOGETHER);
     }
     let tool = world_from_base * arm_data.base_from_tool;
     let mid = 0.5 * (FINGER_Z[0] + FINGER_Z[1]);
     for (f, sign) in [(0usize, 1.0), (1, -1.0)] {
         let offset = Isometry3::translation(0.0, sign * 0.5 * finger_width, mid);
-        let _ = data.set_world_from_geom(model, geoms.fingers[side][f], &(tool * offset));
+        data.set_world_from_geom(model, geoms.fingers[side][f], &(tool * offset))
+            .expect(BUILT_TOGETHER);
     }
 }
 
 /// Writes the avatar's, tube's and floor's geom poses.
+///
+/// # Panics
+/// If `geoms` was not built with `model` (as [`update_arm_geoms`]).
 pub fn update_world_geoms(
     model: &CollisionModel,
     geoms: &SceneGeoms,
@@ -246,10 +258,13 @@ pub fn update_world_geoms(
     tube: &TubeState,
 ) {
     for &(gi, ai) in &geoms.avatar {
-        let _ = data.set_world_from_geom(model, gi, &avatar.world_from_geom[ai]);
+        data.set_world_from_geom(model, gi, &avatar.world_from_geom[ai])
+            .expect(BUILT_TOGETHER);
     }
-    let _ = data.set_world_from_geom(model, geoms.tube, &tube_geom_pose(tube));
-    let _ = data.set_world_from_geom(model, geoms.floor, &Isometry3::identity());
+    data.set_world_from_geom(model, geoms.tube, &tube_geom_pose(tube))
+        .expect(BUILT_TOGETHER);
+    data.set_world_from_geom(model, geoms.floor, &Isometry3::identity())
+        .expect(BUILT_TOGETHER);
 }
 
 /// World point of a tool centre point.

@@ -10,6 +10,7 @@
 use nalgebra::{Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use super::avatar::Side;
 use super::tube::{TubeLoad, TubeModel, TubeState};
 
 /// Who holds the tube.
@@ -33,6 +34,51 @@ impl Holder {
         Holder::MainGripper,
         Holder::SecondaryGripper,
     ];
+
+    /// The grippers, indexed by arm (0 main, 1 secondary).
+    pub const GRIPPERS: [Holder; 2] = [Holder::MainGripper, Holder::SecondaryGripper];
+
+    /// Index into per-holder arrays (`Grasps::slots`, `StepInfo::grasp_forces`, …).
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The gripper of arm `arm` (0 main, 1 secondary; `arm` must be 0 or 1).
+    pub const fn gripper(arm: usize) -> Holder {
+        Holder::GRIPPERS[arm]
+    }
+
+    /// The worker's hand on `side`.
+    pub const fn hand(side: Side) -> Holder {
+        match side {
+            Side::Right => Holder::RightHand,
+            Side::Left => Holder::LeftHand,
+        }
+    }
+
+    /// The arm index (0 main, 1 secondary) of a gripper; `None` for a hand.
+    pub const fn arm(self) -> Option<usize> {
+        match self {
+            Holder::RightHand | Holder::LeftHand => None,
+            Holder::MainGripper => Some(0),
+            Holder::SecondaryGripper => Some(1),
+        }
+    }
+
+    /// Whether this is one of the worker's hands.
+    pub const fn is_hand(self) -> bool {
+        self.arm().is_none()
+    }
+
+    /// The side of a hand, or the side of the worker on which a gripper's arm is mounted.
+    pub const fn side(self) -> Side {
+        match self {
+            Holder::RightHand => Side::Right,
+            Holder::LeftHand => Side::Left,
+            Holder::MainGripper => Side::MAIN,
+            Holder::SecondaryGripper => Side::SECONDARY,
+        }
+    }
 
     /// Short name used in observation layouts and info dicts.
     pub fn name(self) -> &'static str {
@@ -98,7 +144,15 @@ pub struct Grasps {
 impl Grasps {
     /// Whether `h` holds the tube.
     pub fn holds(&self, h: Holder) -> bool {
-        self.slots[h as usize].is_some()
+        self.slots[h.index()].is_some()
+    }
+    /// The grasp of `h`, if it holds.
+    pub fn get(&self, h: Holder) -> Option<&Grasp> {
+        self.slots[h.index()].as_ref()
+    }
+    /// The slot of `h` (to make, change or release its grasp).
+    pub fn slot_mut(&mut self, h: Holder) -> &mut Option<Grasp> {
+        &mut self.slots[h.index()]
     }
     /// Number of active grasps.
     pub fn count(&self) -> usize {
@@ -169,9 +223,10 @@ pub fn grasp_force(
     let Some(g) = slot.as_mut() else {
         return Vector3::zeros();
     };
-    let (k, c) = match holder {
-        Holder::RightHand | Holder::LeftHand => (grasp.hand_stiffness, grasp.hand_damping),
-        _ => (grasp.gripper_stiffness, grasp.gripper_damping),
+    let (k, c) = if holder.is_hand() {
+        (grasp.hand_stiffness, grasp.hand_damping)
+    } else {
+        (grasp.gripper_stiffness, grasp.gripper_damping)
     };
     let anchor = tube.axis_point(g.arc) + tube.orientation * g.offset;
     let v_anchor = tube.point_velocity(&anchor);

@@ -1,6 +1,6 @@
-//! The eight-stage installation task: stages, states, variants, and the task-space conventions.
+//! The eight-stage installation task: stages, variants and the task-space conventions.
 
 pub mod poses;
 pub mod stage;
 
-pub use stage::{Stage, TaskState, TaskVariant};
+pub use stage::{Stage, TaskVariant};

@@ -1,4 +1,4 @@
-//! Stages of the tube installation (DESIGN §1) as an explicit state machine.
+//! Stages of the tube installation (docs/stages.md) as an explicit state machine.
 //!
 //! | # | stage | worker | main arm | secondary arm |
 //! |---|-------|--------|----------|---------------|
@@ -47,6 +47,11 @@ impl Stage {
         Stage::Install,
     ];
 
+    /// 0-based index into per-stage arrays (stage number − 1).
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
     /// 1-based stage number as in the study.
     pub fn number(self) -> usize {
         self as usize + 1
@@ -76,17 +81,6 @@ impl Stage {
         Stage::from_number(self.number() + 1)
     }
 
-    /// The study's state set `S` for this stage.
-    pub fn task_state(self) -> TaskState {
-        match self {
-            Stage::Squat | Stage::Grasp => TaskState::BodyDown,
-            Stage::Stand | Stage::Raise => TaskState::BodyUp,
-            Stage::Exchange => TaskState::Exchanging,
-            Stage::Carry | Stage::Secure => TaskState::Hold,
-            Stage::Install => TaskState::Installation,
-        }
-    }
-
     /// Whether the main arm traces the carrying hand in this stage (stages 3–6).
     pub fn is_tracing(self) -> bool {
         matches!(
@@ -94,21 +88,6 @@ impl Stage {
             Stage::Stand | Stage::Raise | Stage::Exchange | Stage::Carry
         )
     }
-}
-
-/// The study's state set `S = {body_up, body_down, exchanging, hold, installation}`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum TaskState {
-    /// The worker stands.
-    BodyUp,
-    /// The worker squats.
-    BodyDown,
-    /// The tube passes between hands.
-    Exchanging,
-    /// The tube is held at the assembling position.
-    Hold,
-    /// The arms hold the tube for installation.
-    Installation,
 }
 
 /// Which part of the task an environment runs.

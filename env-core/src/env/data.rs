@@ -26,10 +26,10 @@ pub struct SceneData {
     /// Robot–human distance (m): `contact_check` at the end of each env step; reset; `set_state`.
     pub human_distance: f64,
     /// Whether robot and human were in contact in the current env step: cleared by
-    /// [`SceneData::clear_step_outputs`], set by `contact_check`.
+    /// `SceneData::clear_step_outputs` (env step start, reset, `set_state`), set by `contact_check`.
     pub contact_in_step: bool,
     /// Sum of the normalised effort over the current env step's physics steps: cleared by
-    /// [`SceneData::clear_step_outputs`], added to by each `physics_step`.
+    /// `SceneData::clear_step_outputs` (as above), added to by each `physics_step`.
     pub effort_in_step: f64,
     /// Whether the arm–tube pairs of each gripper are masked as holding (`None`: not yet set):
     /// `World::refresh_collision` when a gripper's holding changes.
@@ -38,7 +38,7 @@ pub struct SceneData {
 
 impl SceneData {
     /// Fresh data for `model` (poses at the identity, no contact seen yet).
-    pub fn new(model: &SceneModel) -> Self {
+    pub(crate) fn new(model: &SceneModel) -> Self {
         Self {
             arms: [ArmData::new(&model.arm), ArmData::new(&model.arm)],
             collision: CollisionData::new(&model.collision),
@@ -53,7 +53,7 @@ impl SceneData {
 
     /// Clears the per-env-step outputs (`contact_in_step`, `effort_in_step`): when an env step
     /// starts, and at reset / `set_state` (whose info has seen no contact).
-    pub fn clear_step_outputs(&mut self) {
+    pub(crate) fn clear_step_outputs(&mut self) {
         self.contact_in_step = false;
         self.effort_in_step = 0.0;
     }

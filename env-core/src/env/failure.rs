@@ -34,7 +34,7 @@ pub enum Failure {
 }
 
 impl Failure {
-    /// Every failure, in the order of [`detect_failure`]'s checks.
+    /// Every failure, in the order in which the step checks them (the module docs).
     pub const ALL: [Failure; 6] = [
         Failure::Diverged,
         Failure::HumanContact,

@@ -11,21 +11,28 @@
 //! 6. failure detection, then the episode's end (terminated / truncated) and the tracing metrics;
 //! 7. reward;
 //! 8. observation and info.
+//!
+//! Public API: [`Env`] (and [`batch::BatchEnv`]) with [`EnvConfig`], [`ResetOptions`], [`StepResult`],
+//! [`StepInfo`], [`Failure`] and the serialisable [`SimState`]; the scene [`World`] (= [`SceneModel`] +
+//! [`SceneData`]) for drawing ([`draw`]) and inspection; the observation's [`ObservationLayout`]; and,
+//! for benchmarks and tests of the step's pieces, [`stages::drive_worker`], [`world::physics_step`],
+//! [`world::contact_check`], [`observation::write_observation`] and [`sub_goals`]. Everything else is
+//! internal to the crate.
 
 pub mod batch;
 pub mod config;
-pub mod data;
+mod data;
 pub mod draw;
-pub mod failure;
-pub mod info;
-pub mod model;
+mod failure;
+mod info;
+mod model;
 pub mod observation;
-pub mod reset;
-pub mod reward;
+pub(crate) mod reset;
+mod reward;
 pub mod script;
 pub mod stages;
-pub mod state;
-pub mod tracing;
+mod state;
+mod tracing;
 pub mod world;
 
 pub use config::{ControlMode, EnvConfig, Randomization, RewardWeights};
@@ -36,7 +43,7 @@ pub use model::SceneModel;
 pub use observation::{ObservationLayout, SubGoals};
 pub use reward::RewardTerms;
 pub use state::{EpisodeStatus, Metrics, SimState};
-pub use tracing::{carrying_hand, sub_goals, tracing_offset, tracking_error_yz};
+pub use tracing::{sub_goals, tracking_error_yz};
 pub use world::World;
 
 use crate::error::{Error, Result};

@@ -12,7 +12,7 @@ use crate::scene::collision_world::{build_collision_world, SceneGeoms};
 use super::config::EnvConfig;
 
 /// The constant scene: models of both arms (Gen3), the worker, the collision world, the arms' step
-/// parameters and their controller's gains. Written only by [`SceneModel::build`].
+/// parameters and their controller's gains. Written once, when the [`crate::env::Env`] is built.
 #[derive(Debug, Clone)]
 pub struct SceneModel {
     /// The arm model (both arms are Gen3).
@@ -34,7 +34,7 @@ impl SceneModel {
     ///
     /// # Errors
     /// A collision model that cannot be built (as [`build_collision_world`]).
-    pub fn build(config: &EnvConfig) -> Result<Self> {
+    pub(crate) fn build(config: &EnvConfig) -> Result<Self> {
         let arm = ArmModel::gen3();
         let avatar = AvatarModel::default();
         let (collision, geoms) = build_collision_world(&arm, &avatar, &config.tube)?;

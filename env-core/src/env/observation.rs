@@ -264,7 +264,7 @@ pub fn write_observation(
 }
 
 /// World velocity of a hand: the torso's motion plus the arm channels through the hand Jacobian.
-pub fn hand_velocity(world: &World, state: &SimState, side: Side) -> Vector3<f64> {
+pub(crate) fn hand_velocity(world: &World, state: &SimState, side: Side) -> Vector3<f64> {
     let [a, b, c] = side.arm_channels();
     let q = &state.avatar.q;
     let (_, jac) = crate::scene::avatar::hand_position_jacobian(

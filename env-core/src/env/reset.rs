@@ -30,7 +30,7 @@ use super::world::World;
 const FOLD_MARGIN: f64 = 1e-3;
 
 /// The seed's folded arm posture (J2/J4/J6 on their limits), moved `FOLD_MARGIN` inside the limits.
-pub fn folded_pose(arm: &ArmModel, which: usize) -> [f64; NQ] {
+pub(crate) fn folded_pose(arm: &ArmModel, which: usize) -> [f64; NQ] {
     use std::f64::consts::{FRAC_PI_2, PI};
     let sign = if which == 0 { -1.0 } else { 1.0 };
     let j1 = if which == 0 { 1.5 * PI } else { -FRAC_PI_2 };
@@ -132,7 +132,7 @@ fn solve_arm_onto(
 }
 
 /// The physically consistent start state of `stage` for episode `seed`.
-pub fn initial_state(
+pub(crate) fn initial_state(
     world: &mut World,
     config: &EnvConfig,
     seed: u64,

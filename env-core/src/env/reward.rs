@@ -56,7 +56,7 @@ impl RewardTerms {
 }
 
 /// Computes the step's reward terms and updates the progress potential in `state`.
-pub fn compute(
+pub(crate) fn compute(
     data: &SceneData,
     state: &mut SimState,
     config: &EnvConfig,

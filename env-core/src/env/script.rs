@@ -94,7 +94,7 @@ fn perturbed(rng: &mut impl Rng, base: &Channels, spread: f64, channels: &[usize
 }
 
 /// `c` with the `side` human arm's channels (shoulder1, shoulder2, elbow) set to `arm`.
-pub fn with_arm(mut c: Channels, side: Side, arm: [f64; 3]) -> Channels {
+pub(crate) fn with_arm(mut c: Channels, side: Side, arm: [f64; 3]) -> Channels {
     for (channel, value) in side.arm_channels().into_iter().zip(arm) {
         c[channel] = value;
     }
@@ -102,17 +102,17 @@ pub fn with_arm(mut c: Channels, side: Side, arm: [f64; 3]) -> Channels {
 }
 
 /// The `side` human arm's channels (shoulder1, shoulder2, elbow) of `c`.
-pub fn arm_of(c: &Channels, side: Side) -> [f64; 3] {
+pub(crate) fn arm_of(c: &Channels, side: Side) -> [f64; 3] {
     side.arm_channels().map(|channel| c[channel])
 }
 
 /// The tube centre that puts the axis point `arc` at `p`, axis along +x.
-pub fn tube_centre_for(p: &Point3<f64>, arc: f64) -> Point3<f64> {
+pub(crate) fn tube_centre_for(p: &Point3<f64>, arc: f64) -> Point3<f64> {
     Point3::new(p.x - arc, p.y, p.z)
 }
 
 /// Draws an episode. With randomisation disabled the nominal episode is returned (the RNG is not used).
-pub fn draw_episode(
+pub(crate) fn draw_episode(
     avatar: &AvatarModel,
     tube: &TubeModel,
     r: &Randomization,
@@ -242,7 +242,7 @@ fn clamp_channels(avatar: &AvatarModel, mut c: Channels) -> Channels {
 
 /// The left arm's reach onto the tube next to the right hand (the exchange), from the left hand's raised
 /// keyframe position projected onto the tube axis.
-pub fn left_exchange_reach(
+pub(crate) fn left_exchange_reach(
     avatar: &AvatarModel,
     current: &Channels,
     axis_point_near: impl Fn(&Point3<f64>) -> Point3<f64>,
@@ -276,7 +276,7 @@ pub struct ScriptState {
 
 impl ScriptState {
     /// A script that has not started moving.
-    pub fn idle() -> Self {
+    pub(crate) fn idle() -> Self {
         Self {
             motion: None,
             motion_time: 0.0,
@@ -287,14 +287,19 @@ impl ScriptState {
     }
 
     /// Starts a minimum-jerk motion from `from` to `to` over `duration`.
-    pub fn start_motion(&mut self, from: Channels, to: Channels, duration: f64) -> Result<()> {
+    pub(crate) fn start_motion(
+        &mut self,
+        from: Channels,
+        to: Channels,
+        duration: f64,
+    ) -> Result<()> {
         self.motion = Some(MinJerk::new(from, to, duration.max(0.05))?);
         self.motion_time = 0.0;
         Ok(())
     }
 
     /// Whether the current motion (if any) has finished.
-    pub fn motion_done(&self) -> bool {
+    pub(crate) fn motion_done(&self) -> bool {
         self.motion
             .as_ref()
             .is_none_or(|m| m.is_done(self.motion_time))
@@ -302,7 +307,7 @@ impl ScriptState {
 }
 
 /// The avatar key configuration in force at the start of `stage` (end of the previous stage's motion).
-pub fn key_at_stage_start(params: &EpisodeParams, stage: Stage) -> Channels {
+pub(crate) fn key_at_stage_start(params: &EpisodeParams, stage: Stage) -> Channels {
     match stage {
         Stage::Squat => {
             let mut c = STAND_GRAB.channels;

@@ -162,7 +162,7 @@ pub struct SimState {
 
 impl SimState {
     /// Closes (`true`) or opens the worker's `side` hand; its grasp follows in the next physics step.
-    pub fn set_hand_closed(&mut self, side: Side, closed: bool) {
+    pub(crate) fn set_hand_closed(&mut self, side: Side, closed: bool) {
         self.hand_closed[side.index()] = closed;
     }
 }

@@ -11,7 +11,7 @@ use super::state::SimState;
 use super::world::World;
 
 /// The carrying hand in stages 3–8: the left once it holds and the right has let go.
-pub fn carrying_hand(state: &SimState) -> Holder {
+pub(crate) fn carrying_hand(state: &SimState) -> Holder {
     if state.grasps.holds(Holder::LeftHand) && !state.grasps.holds(Holder::RightHand) {
         Holder::LeftHand
     } else {
@@ -21,7 +21,7 @@ pub fn carrying_hand(state: &SimState) -> Holder {
 
 /// The main gripper's tracing offset along x behind the carrying hand (m): the two anchors' distance
 /// along the tube (1 m for the right hand).
-pub fn tracing_offset(state: &SimState, hand: Holder) -> f64 {
+pub(crate) fn tracing_offset(state: &SimState, hand: Holder) -> f64 {
     let hand_arc = state.grasps.get(hand).map_or(RIGHT_HAND_ARC, |g| g.arc);
     let main_arc = state
         .grasps

@@ -27,7 +27,7 @@ pub const GRIPPER_RELEASE: f64 = 0.5;
 
 /// The cascade PID gains of the environment and the expert: [`CascadePidGains::gen3_500hz`] (the
 /// expert's name for them; kept until the expert calls that constructor itself).
-pub fn default_pid_gains() -> CascadePidGains {
+pub(crate) fn default_pid_gains() -> CascadePidGains {
     CascadePidGains::gen3_500hz()
 }
 
@@ -43,13 +43,13 @@ pub struct World {
 
 impl World {
     /// The world of `model`, with fresh data.
-    pub fn new(model: SceneModel) -> Self {
+    pub(crate) fn new(model: SceneModel) -> Self {
         let data = SceneData::new(&model);
         Self { model, data }
     }
 
     /// The moving-base description of arm `arm` (base coordinates) from the worker's torso motion.
-    pub fn base_motion(&self, avatar: &AvatarData, arm: usize) -> BaseMotion {
+    pub(crate) fn base_motion(&self, avatar: &AvatarData, arm: usize) -> BaseMotion {
         let side = Holder::gripper(arm).side();
         let r = self.data.world_from_base[arm].rotation;
         BaseMotion {
@@ -62,7 +62,7 @@ impl World {
     }
 
     /// Recomputes arm bases, forward kinematics and tool points from `state` (no time advance).
-    pub fn refresh_kinematics(&mut self, state: &SimState) {
+    pub(crate) fn refresh_kinematics(&mut self, state: &SimState) {
         for arm in 0..2 {
             forward_kinematics(
                 &self.model.arm,
@@ -75,7 +75,7 @@ impl World {
 
     /// Moves the arm bases with the torso and updates the tool points, reusing the arms' current
     /// forward kinematics (valid while their joints have not moved).
-    pub fn update_bases(&mut self, state: &SimState) {
+    pub(crate) fn update_bases(&mut self, state: &SimState) {
         let data = &mut self.data;
         for arm in 0..2 {
             data.world_from_base[arm] = state.avatar.world_from_mount(Holder::gripper(arm).side());
@@ -85,7 +85,7 @@ impl World {
 
     /// Updates every collision geom's pose from the current kinematics and returns the robot–human
     /// distance.
-    pub fn refresh_collision(&mut self, state: &SimState, tube_radius: f64) -> f64 {
+    pub(crate) fn refresh_collision(&mut self, state: &SimState, tube_radius: f64) -> f64 {
         let (model, data) = (&self.model, &mut self.data);
         for arm in 0..2 {
             let holding = state.grasps.holds(Holder::gripper(arm));
@@ -126,7 +126,7 @@ impl World {
     }
 
     /// Holder point of `h` (world): a hand's site or a gripper's tool centre point.
-    pub fn holder_point(&self, state: &SimState, h: Holder) -> Point3<f64> {
+    pub(crate) fn holder_point(&self, state: &SimState, h: Holder) -> Point3<f64> {
         match h.arm() {
             Some(arm) => self.data.tool[arm],
             None => state.avatar.hand(h.side()),
@@ -136,12 +136,12 @@ impl World {
 
 /// Writes the worker's geom poses (collision, drawing) from its body poses: [`physics_step`] leaves
 /// them for once per environment step ([`crate::env::Env::step`] calls this after its physics steps).
-pub fn refresh_worker_geoms(world: &World, state: &mut SimState) {
+pub(crate) fn refresh_worker_geoms(world: &World, state: &mut SimState) {
     avatar_geom_poses(&world.model.avatar, &mut state.avatar);
 }
 
 /// One physics step of `dt`. The worker's reference must already be set for this step. The worker's
-/// geom poses are not updated (see [`refresh_worker_geoms`]).
+/// geom poses are not updated: [`crate::env::Env::step`] writes them once, after its physics steps.
 pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig) {
     let dt = config.dt;
     // 1. Worker: servo toward the script's reference, then its kinematics.
@@ -363,7 +363,7 @@ pub fn contact_check(world: &mut World, state: &mut SimState, config: &EnvConfig
 }
 
 /// Checks the state for divergence (non-finite or absurd values).
-pub fn check_state(state: &SimState) -> Result<(), String> {
+pub(crate) fn check_state(state: &SimState) -> Result<(), String> {
     for (a, arm) in state.arms.iter().enumerate() {
         for i in 0..NQ {
             if !arm.q[i].is_finite() || !arm.qd[i].is_finite() || arm.qd[i].abs() > 200.0 {

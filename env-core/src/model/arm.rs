@@ -1,9 +1,9 @@
 //! The Kinova Gen3 7-DoF arm model (`ArmModel`), read from `env-core/data/gen3.json`.
 //!
-//! Sources of the numbers (see `shared/reference/gen3/FACTS.md`): URDF kinematic chain (§1) and link
-//! inertials (§6, V12 vision bracelet), user-guide position limits (§2), URDF velocity and effort limits
-//! (§3, §4). The Gen3-lite gripper base is merged rigidly into the bracelet link as the original study did
-//! (§6), and the tool centre point sits 0.21525 m along the bracelet's −z with `Rx(π)`, so the tool z axis is
+//! Sources of the numbers (docs/gen3.md): the URDF kinematic chain and link inertials (V12 vision
+//! bracelet), the user guide's position limits, the URDF's velocity and effort limits. The Gen3-lite
+//! gripper base is merged rigidly into the bracelet link as the original study did, and the tool centre
+//! point sits 0.21525 m along the bracelet's −z with `Rx(π)`, so the tool z axis is
 //! the approach direction (Kinova's `end_effector_link` convention).
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};

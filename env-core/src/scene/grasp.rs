@@ -48,14 +48,6 @@ impl Holder {
         Holder::GRIPPERS[arm]
     }
 
-    /// The worker's hand on `side`.
-    pub const fn hand(side: Side) -> Holder {
-        match side {
-            Side::Right => Holder::RightHand,
-            Side::Left => Holder::LeftHand,
-        }
-    }
-
     /// The arm index (0 main, 1 secondary) of a gripper; `None` for a hand.
     pub const fn arm(self) -> Option<usize> {
         match self {

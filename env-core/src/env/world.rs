@@ -158,13 +158,8 @@ pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig)
     step_tube_body(state, config, &mut load);
     // 6. Arms: control torque, grasp reaction at the tool, forward dynamics with the moving base.
     for arm in 0..2 {
-        step_one_arm(
-            world,
-            state,
-            config,
-            arm,
-            &force_on_tube[Holder::gripper(arm).index()],
-        );
+        let grasp_on_tube = force_on_tube[Holder::gripper(arm).index()];
+        step_one_arm(world, state, config, arm, &grasp_on_tube);
     }
     world.data.effort_in_step += normalised_effort(&world.data, config);
     // 7. Forward kinematics of the new joint positions (for the next step, contacts and observation).

@@ -356,7 +356,7 @@ fn env_step_applies_the_decoder() {
         config.control_mode = mode;
         let mut env = Env::new(config.clone()).unwrap();
         env.reset(5, ResetOptions::default()).unwrap();
-        let codec = ActionCodec::new(&env.world().arm, &config);
+        let codec = ActionCodec::new(&env.world().model.arm, &config);
         for step in 0..10 {
             let action: [f32; ACTION_SIZE] =
                 std::array::from_fn(|_| rng.random_range(-1.2f32..=1.2));

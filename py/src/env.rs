@@ -32,10 +32,11 @@ pub fn metrics_dict<'py>(py: Python<'py>, state: &SimState) -> PyResult<Bound<'p
     d.set_item("rms_tracking_error_yz", rms)?;
     d.set_item("tracking_samples", m.tracking_samples)?;
     d.set_item("contact_steps", m.contact_steps)?;
+    d.set_item("warnings", m.warnings)?;
     d.set_item("min_human_distance", m.min_human_distance)?;
     d.set_item("stage_start_time", m.stage_start_time.to_vec())?;
     d.set_item("is_success", state.status.success)?;
-    d.set_item("failure", state.status.failure.as_deref())?;
+    d.set_item("failure", state.status.failure.map(|f| f.as_str()))?;
     d.set_item("error", state.status.error.clone())?;
     Ok(d)
 }

@@ -66,7 +66,7 @@ pub struct InfoField {
 
 /// Why the episode failed, `""` while it has not. The one place that turns a failure into its name.
 fn failure_name(info: &StepInfo) -> &str {
-    info.failure.unwrap_or("")
+    info.failure.map_or("", |f| f.as_str())
 }
 
 /// `tracking_error_yz` where it is not defined (outside stages 3–6, or the main gripper not holding).

@@ -20,7 +20,8 @@
 use std::f64::consts::PI;
 
 use super::config::{ControlMode, EnvConfig};
-use super::world::{SimState, World};
+use super::state::SimState;
+use super::world::World;
 use crate::model::{ArmModel, NQ};
 
 /// Channels per arm: 7 joints + 1 gripper.
@@ -222,7 +223,7 @@ impl ActionCodec {
 /// Sets gripper targets and joint targets / torques from a (validated: [`ACTION_SIZE`] finite
 /// channels) action, and starts the step's joint-target ramp from the previous targets.
 pub fn apply_action(world: &World, state: &mut SimState, config: &EnvConfig, action: &[f32]) {
-    let codec = ActionCodec::new(&world.arm, config);
+    let codec = ActionCodec::new(&world.model.arm, config);
     state.joint_target_prev = state.joint_target;
     state.substep = 0;
     for a in 0..2 {

@@ -17,7 +17,6 @@ use crate::dynamics::ArmData;
 use crate::env::action::{wrap_angle, ActionCodec};
 use crate::env::config::{ControlMode, EnvConfig};
 use crate::env::observation::ObservationLayout;
-use crate::env::world::default_pid_gains;
 use crate::error::Result;
 use crate::ik::{solve_ik, IkOptions, IkWorkspace};
 use crate::model::NQ;
@@ -170,7 +169,7 @@ impl Expert {
             ik: IkWorkspace::new(&scene.arm),
             arm_data: ArmData::new(&scene.arm),
             scene,
-            pid_gains: default_pid_gains(),
+            pid_gains: CascadePidGains::gen3_500hz(),
             rng: ChaCha8Rng::seed_from_u64(options.seed),
             phase: [Phase::Hold, Phase::Hold],
             targets: [[0.0; NQ]; 2],

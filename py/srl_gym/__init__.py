@@ -5,7 +5,8 @@ The physics lives in the Rust crate ``srl-env-core``; ``srl_gym._core`` is its t
 
 Importing it registers the Gymnasium ids ``srl_gym/Assembly-v0``, ``srl_gym/Reach-v0``,
 ``srl_gym/Trace-v0`` and ``srl_gym/Secure-v0`` (see :mod:`srl_gym.envs`), each with a
-``vector_entry_point`` (:mod:`srl_gym.vector`); :mod:`srl_gym.sb3` adapts the batch to Stable-Baselines3.
+``vector_entry_point`` (:mod:`srl_gym.vector`); :mod:`srl_gym.sb3` adapts the batch to Stable-Baselines3
+and :func:`srl_gym.rllib.register` makes the ids known to Ray RLlib's env runners.
 
 Example::
 
@@ -30,6 +31,7 @@ from srl_gym._core import (
 )
 from srl_gym.core import Gen3
 from srl_gym.envs import register_envs
+from srl_gym.envs.base import UnknownArgumentError
 
 register_envs()
 
@@ -47,6 +49,7 @@ __all__ = [
     "JointLimitError",
     "SimulationDivergedError",
     "SrlGymError",
+    "UnknownArgumentError",
     "__version__",
     "register_envs",
 ]

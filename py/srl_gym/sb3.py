@@ -9,6 +9,8 @@ Same-step autoreset as SB3 expects: when env ``i`` ends, ``step_wait`` returns t
 its next episode, with ``infos[i]["terminal_observation"]`` and ``infos[i]["TimeLimit.truncated"]``.
 Seeds: env ``i`` starts from ``seed + i`` (as :class:`srl_gym.vector.SrlVectorEnv`), later episodes draw
 their seeds from env ``i``'s generator, so a run is reproducible for any ``n_envs`` and ``threads``.
+Any non-negative integer seed works (a bad one raises ``ValueError`` and leaves the env as it was).
+The adapter pickles, cloudpickles and deep-copies, and a copy continues bit-identically.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
 from srl_gym.envs import env_class
-from srl_gym.envs.base import check_render_args
+from srl_gym.envs.base import check_render_args, check_seed
 from srl_gym.vector import BatchDriver
 
 #: Per-env methods reachable through :meth:`SrlVecEnv.env_method`.
@@ -37,7 +39,9 @@ class SrlVecEnv(VecEnv):
         env_id: a registered SRL Gym id, e.g. ``"srl_gym/Assembly-v0"``.
         n_envs: number of environments.
         threads: rayon worker threads (default: one per env, at most the CPU count).
-        max_episode_steps: truncation (default: the id's registered ``max_episode_steps``).
+        max_episode_steps: truncation after this many steps (default: no step limit).
+        time_limit: truncation after this many seconds of simulated time (default: the id's, as
+            ``gymnasium.make``; ``None``: none); the first limit reached truncates.
         render_mode, width, height, camera: as the single env (``"rgb_array"`` only).
         **kwargs: the single env's configuration keywords (``control_mode``, ``frame_skip``, ...).
     """
@@ -56,8 +60,6 @@ class SrlVecEnv(VecEnv):
     ) -> None:
         cls = env_class(env_id)
         check_render_args(render_mode, width, height, camera)
-        if max_episode_steps is None:
-            max_episode_steps = gymnasium.spec(env_id).max_episode_steps
         self.env_id = env_id
         self.driver = BatchDriver(cls.TASK, n_envs, threads, max_episode_steps, **kwargs)
         self.core = self.driver.core
@@ -110,8 +112,20 @@ class SrlVecEnv(VecEnv):
     def close(self) -> None:
         self.closed = True
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Everything but the native batch (it travels inside :attr:`driver`)."""
+        state = self.__dict__.copy()
+        del state["core"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self.core = self.driver.core
+
     def seed(self, seed: int | None = None) -> Sequence[int | None]:
-        """Seeds the next :meth:`reset`: env ``i`` gets ``seed + i`` (a random base if ``None``)."""
+        """Seeds the next :meth:`reset`: env ``i`` gets ``seed + i`` (a random base if ``None``); any
+        non-negative integer, else ``ValueError`` (nothing changes)."""
+        seed = check_seed(seed)
         if seed is None:
             seed = int(np.random.default_rng().integers(2**31))
         self._seeds = [seed + i for i in range(self.num_envs)]

@@ -9,7 +9,11 @@ rayon pool with the GIL released, one Python call per batch step, into prealloca
 Env ``i`` is seeded with ``seed + i`` (its episode does not depend on ``num_envs`` or ``threads``) and
 equals a single ``gymnasium.make(id)`` env reset with that seed, step for step: after an episode ends,
 the next episode's core seed is drawn from env ``i``'s own ``np_random`` exactly as the single env's
-``reset(seed=None)`` does. Truncation at ``max_episode_steps`` happens inside the Rust batch.
+``reset(seed=None)`` does. Truncation happens inside the Rust batch, at the id's time limit in
+simulated seconds (``time_limit``) or after ``max_episode_steps``, whichever comes first (as the single env).
+
+The vector envs and :class:`BatchDriver` pickle, cloudpickle and deep-copy (configuration, every env's
+simulation state and generator); a copy continues bit-identically.
 
 :class:`BatchDriver` holds what the Gymnasium and the Stable-Baselines3 adapters (:mod:`srl_gym.sb3`)
 share: construction from keywords, seeding, autoreset and info conversion.
@@ -30,18 +34,30 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from srl_gym import _core
+from srl_gym.envs import assembly_v0, reach_v0, secure_v0, trace_v0
 from srl_gym.envs.base import (
     CONFIG_KWARGS,
+    CORE_SEED_LIMIT,
     NO_LIMIT,
     SEED_BOUND,
     check_kwargs,
     check_options,
     check_render_args,
+    check_seed,
     config_overrides,
+    core_seed,
 )
+from srl_gym.envs.time_limit import DEFAULT, check_seconds, episode_steps
 
 #: Keywords of the vector envs besides the single env's.
-VECTOR_KWARGS = ("threads", "max_episode_steps", "autoreset_mode", "copy")
+VECTOR_KWARGS = ("threads", "max_episode_steps", "time_limit", "autoreset_mode", "copy")
+#: Each task variant's time limit in simulated seconds (the single envs' ``EPISODE_SECONDS``).
+EPISODE_SECONDS = {
+    "assembly": assembly_v0.EPISODE_SECONDS,
+    "reach": reach_v0.EPISODE_SECONDS,
+    "trace": trace_v0.EPISODE_SECONDS,
+    "secure": secure_v0.EPISODE_SECONDS,
+}
 
 
 def default_threads(num_envs: int) -> int:
@@ -56,7 +72,9 @@ class BatchDriver:
         task: Rust task variant (``"assembly"``, ``"reach"``, ``"trace"``, ``"secure"``).
         num_envs: number of environments (>= 1).
         threads: worker threads (default: :func:`default_threads`).
-        max_episode_steps: truncation inside the core (``None``: no limit).
+        max_episode_steps: truncation inside the core after this many steps (``None``: none).
+        time_limit: and after this many seconds of simulated time (default: the task's; ``None``:
+            none); the first limit reached truncates, as ``gymnasium.make``'s stack.
         **config: the single env's configuration keywords (:data:`srl_gym.envs.base.CONFIG_KWARGS`).
     """
 
@@ -66,6 +84,7 @@ class BatchDriver:
         num_envs: int,
         threads: int | None = None,
         max_episode_steps: int | None = None,
+        time_limit: float | str | None = DEFAULT,
         **config: Any,
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or num_envs < 1:
@@ -74,12 +93,22 @@ class BatchDriver:
         if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 1:
             raise ValueError(f"threads must be an integer >= 1, got {threads!r}")
         overrides = config_overrides(**config)
-        overrides["max_episode_steps"] = NO_LIMIT if max_episode_steps is None else int(max_episode_steps)
+        limits = [] if max_episode_steps is None else [_check_steps(max_episode_steps)]
+        if isinstance(time_limit, str) and time_limit == DEFAULT:
+            time_limit = EPISODE_SECONDS[task]
+        if time_limit is not None:
+            seconds = check_seconds(time_limit)
+            # The core's defaults give dt and frame_skip; the limit follows the simulated duration.
+            defaults = json.loads(_core.Env(task, json.dumps(overrides)).config_json)
+            limits.append(episode_steps(seconds, defaults["dt"] * defaults["frame_skip"]))
+        max_episode_steps = min(limits, default=NO_LIMIT)
+        overrides["max_episode_steps"] = max_episode_steps
         self.task = task
         self.overrides_json = json.dumps(overrides)
-        self.core = _core.BatchEnv(task, self.overrides_json, int(num_envs), int(threads))
+        self.threads = int(threads)
+        self.core = _core.BatchEnv(task, self.overrides_json, int(num_envs), self.threads)
         self.num_envs = int(num_envs)
-        self.max_episode_steps = max_episode_steps
+        self.max_episode_steps = int(max_episode_steps)
         self.config: dict[str, Any] = json.loads(self.core.config_json)
         self.rngs: list[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
         self.action_size = 16
@@ -92,25 +121,50 @@ class BatchDriver:
 
     def reset(self, seed: int | Sequence[int | None] | None = None, stage: int | None = None) -> np.ndarray:
         """Resets every env: ``seed`` an int (env ``i`` gets ``seed + i``), a sequence of per-env seeds
-        (``None`` entries draw) or ``None`` (every env draws). Returns the observations (a copy)."""
+        (``None`` entries draw) or ``None`` (every env draws). Returns the observations (a copy).
+
+        Seeds are any non-negative integers (as the single env's, see :func:`core_seed`); a bad seed or
+        stage raises ``ValueError`` before anything changes, the generators included."""
         n = self.num_envs
-        if seed is None or isinstance(seed, int | np.integer):
-            if seed is not None:
-                if seed < 0:
-                    raise ValueError(f"seed must be >= 0, got {seed}")
-                for i in range(n):
-                    self.rngs[i] = seeding.np_random(int(seed) + i)[0]
-                return self.core.reset(int(seed), stage)
-            seeds: list[int | None] = [None] * n
-        else:
-            seeds = list(seed)
+        if seed is None or (isinstance(seed, int | np.integer) and not isinstance(seed, bool)):
+            base = check_seed(seed)
+            if base is not None and base + n <= CORE_SEED_LIMIT:
+                self.core.reset(base, stage)  # one parallel call; the generators follow on success
+                self.rngs = [seeding.np_random(base + i)[0] for i in range(n)]
+                return self.core.observations()
+            seeds: list[int | None] = [None if base is None else base + i for i in range(n)]
+        elif isinstance(seed, Sequence) and not isinstance(seed, str | bytes):
+            seeds = [check_seed(s) for s in seed]
             if len(seeds) != n:
                 raise ValueError(f"seed must be an int, None or a sequence of {n} seeds, got {len(seeds)}")
+        else:
+            raise ValueError(f"seed must be None, a non-negative integer or a sequence of them, got {seed!r}")
+        # New generators are committed only once every env has reset (the first reset checks the stage).
+        rngs = [
+            seeding.np_random(s)[0] if s is not None else _copy_rng(self.rngs[i]) for i, s in enumerate(seeds)
+        ]
         for i, s in enumerate(seeds):
-            if s is not None:
-                self.rngs[i] = seeding.np_random(int(s))[0]
-            self.core.reset_one(i, int(s) if s is not None else self.next_seed(i), stage)
+            self.core.reset_one(i, core_seed(s, rngs[i]), stage)
+        self.rngs = rngs
         return self.core.observations()
+
+    # -- pickling ----------------------------------------------------------------------------------------
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Everything but the native batch, whose envs travel as their ``get_state`` JSON."""
+        state = self.__dict__.copy()
+        del state["core"]
+        state["_sim_states"] = [_state_or_none(self.core.get_state, i) for i in range(self.num_envs)]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        state = dict(state)
+        sim_states = state.pop("_sim_states")
+        self.__dict__.update(state)
+        self.core = _core.BatchEnv(self.task, self.overrides_json, self.num_envs, self.threads)
+        for i, sim_state in enumerate(sim_states):
+            if sim_state is not None:
+                self.core.set_state(i, sim_state)
 
     def reset_done(self, done: np.ndarray) -> None:
         """Resets the envs where ``done`` with their next seeds (their obs rows are overwritten)."""
@@ -162,6 +216,28 @@ class BatchDriver:
         return out
 
 
+def _check_steps(steps: Any) -> int:
+    """A positive step count, else ``ValueError``."""
+    if isinstance(steps, bool) or not isinstance(steps, int | np.integer) or steps < 1:
+        raise ValueError(f"max_episode_steps must be a positive integer or None, got {steps!r}")
+    return int(steps)
+
+
+def _copy_rng(rng: np.random.Generator) -> np.random.Generator:
+    """An independent generator in the same state (draws from it leave ``rng`` as it is)."""
+    bit_generator = type(rng.bit_generator)()
+    bit_generator.state = rng.bit_generator.state
+    return np.random.Generator(bit_generator)
+
+
+def _state_or_none(get_state: Any, i: int) -> str | None:
+    """``get_state(i)``, or ``None`` for an env never reset."""
+    try:
+        return get_state(i)
+    except _core.InvalidCallError:
+        return None
+
+
 _STAGE_NAMES = {
     1: "squat",
     2: "grasp",
@@ -197,7 +273,9 @@ class SrlVectorEnv(VectorEnv):
     Args:
         num_envs: number of environments.
         threads: rayon worker threads (default: one per env, at most the CPU count).
-        max_episode_steps: truncation inside the batch (``make_vec`` passes the id's).
+        max_episode_steps: truncation inside the batch after this many steps (default: no step limit).
+        time_limit: truncation after this many seconds of simulated time (default: the id's; ``None``:
+            none); as in ``gymnasium.make``'s stack, the first limit reached truncates.
         autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default; the step after an episode's end resets that
             env and ignores its action) or ``SAME_STEP`` (reset within the ending step; its final
             observation and info are in ``infos["final_obs"]`` / ``infos["final_info"]``); also as strings.
@@ -219,6 +297,7 @@ class SrlVectorEnv(VectorEnv):
         num_envs: int = 1,
         threads: int | None = None,
         max_episode_steps: int | None = None,
+        time_limit: float | str | None = DEFAULT,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         copy: bool = True,
         render_mode: str | None = None,
@@ -238,7 +317,7 @@ class SrlVectorEnv(VectorEnv):
         mode = AutoresetMode(autoreset_mode)
         if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
             raise ValueError(f"autoreset_mode must be NEXT_STEP or SAME_STEP, got {mode}")
-        self.driver = BatchDriver(self.TASK, num_envs, threads, max_episode_steps, **config)
+        self.driver = BatchDriver(self.TASK, num_envs, threads, max_episode_steps, time_limit, **config)
         self.num_envs = self.driver.num_envs
         self.copy = copy
         self.render_mode = render_mode
@@ -265,9 +344,9 @@ class SrlVectorEnv(VectorEnv):
     ) -> tuple[np.ndarray, dict[str, Any]]:
         """Resets every env (``seed + i`` for an int seed); ``options={"stage": k}`` as the single env."""
         stage = check_options(options)
+        obs = self.driver.reset(seed, stage)
         if seed is not None and isinstance(seed, int | np.integer):
             self._np_random, self._np_random_seed = seeding.np_random(int(seed))
-        obs = self.driver.reset(seed, stage)
         self._autoreset[:] = False
         return obs, {}
 

@@ -11,6 +11,7 @@ pub mod observation;
 pub mod reset;
 pub mod reward;
 pub mod script;
+pub mod snapshot;
 pub mod stages;
 pub mod world;
 
@@ -292,7 +293,7 @@ impl Env {
         }
     }
 
-    /// The whole simulation state as JSON (serde), for resuming, inspecting or resetting to it.
+    /// The whole simulation state as a JSON [`snapshot`], for resuming, inspecting or resetting to it.
     ///
     /// # Errors
     /// [`Error::InvalidCall`] before `reset`.
@@ -301,16 +302,16 @@ impl Env {
             .state
             .as_ref()
             .ok_or_else(|| Error::InvalidCall("get_state() called before reset()".into()))?;
-        serde_json::to_string(state).map_err(|e| Error::InvalidState(e.to_string()))
+        snapshot::encode(self.config.task, state)
     }
 
     /// Restores a state produced by [`Env::get_state`] (bit-exact: the episode continues identically).
     ///
     /// # Errors
-    /// [`Error::InvalidState`] if the JSON does not parse or does not fit the model; nothing changes then.
+    /// [`Error::InvalidState`] if the JSON is not a [`snapshot`] of this task variant and format
+    /// version, is corrupted or does not fit the model; nothing changes then.
     pub fn set_state(&mut self, json: &str) -> Result<()> {
-        let state: SimState =
-            serde_json::from_str(json).map_err(|e| Error::InvalidState(e.to_string()))?;
+        let state = snapshot::decode(self.config.task, json)?;
         if state.avatar.world_from_geom.len() != self.world.avatar.geoms.len()
             || state.pid.iter().any(|p| p.n_joints() != NQ)
         {

@@ -1,14 +1,17 @@
 """The Gymnasium envs of SRL Gym, one module per env id, registered by :func:`register_envs`
 (called on ``import srl_gym``).
 
-=====================  =========================  ======================  ==================
-env id                 class                      stages                  max_episode_steps
-=====================  =========================  ======================  ==================
-``srl_gym/Assembly-v0``  :class:`AssemblyEnv`     1-8 (the whole task)    4000
-``srl_gym/Reach-v0``     :class:`ReachEnv`        2 (main arm grasps)     600
-``srl_gym/Trace-v0``     :class:`TraceEnv`        3-6 (trace the hand)    1800
-``srl_gym/Secure-v0``    :class:`SecureEnv`       7-8 (secondary grasps)  600
-=====================  =========================  ======================  ==================
+=====================  =========================  ======================  ==========  ==================
+env id                 class                      stages                  time limit  steps (frame_skip 10)
+=====================  =========================  ======================  ==========  ==================
+``srl_gym/Assembly-v0``  :class:`AssemblyEnv`     1-8 (the whole task)    80 s        4000
+``srl_gym/Reach-v0``     :class:`ReachEnv`        2 (main arm grasps)     12 s        600
+``srl_gym/Trace-v0``     :class:`TraceEnv`        3-6 (trace the hand)    36 s        1800
+``srl_gym/Secure-v0``    :class:`SecureEnv`       7-8 (secondary grasps)  12 s        600
+=====================  =========================  ======================  ==========  ==================
+
+The time limit is simulated time (:mod:`srl_gym.envs.time_limit`): ``max_episode_steps`` follows
+``frame_skip`` unless given to ``gymnasium.make``.
 
 Each id also has a ``vector_entry_point`` (:class:`srl_gym.vector.SrlVectorEnv` subclasses over the
 batched Rust env):
@@ -22,14 +25,15 @@ from srl_gym.envs.assembly_v0 import AssemblyEnv
 from srl_gym.envs.base import SrlEnv
 from srl_gym.envs.reach_v0 import ReachEnv
 from srl_gym.envs.secure_v0 import SecureEnv
+from srl_gym.envs.time_limit import DurationLimit
 from srl_gym.envs.trace_v0 import TraceEnv
 
-#: ``env id → (env class, max_episode_steps)``.
-ENV_IDS: dict[str, tuple[type[SrlEnv], int]] = {
-    "srl_gym/Assembly-v0": (AssemblyEnv, assembly_v0.MAX_EPISODE_STEPS),
-    "srl_gym/Reach-v0": (ReachEnv, reach_v0.MAX_EPISODE_STEPS),
-    "srl_gym/Trace-v0": (TraceEnv, trace_v0.MAX_EPISODE_STEPS),
-    "srl_gym/Secure-v0": (SecureEnv, secure_v0.MAX_EPISODE_STEPS),
+#: ``env id → (env class, time limit in simulated seconds)``.
+ENV_IDS: dict[str, tuple[type[SrlEnv], float]] = {
+    "srl_gym/Assembly-v0": (AssemblyEnv, assembly_v0.EPISODE_SECONDS),
+    "srl_gym/Reach-v0": (ReachEnv, reach_v0.EPISODE_SECONDS),
+    "srl_gym/Trace-v0": (TraceEnv, trace_v0.EPISODE_SECONDS),
+    "srl_gym/Secure-v0": (SecureEnv, secure_v0.EPISODE_SECONDS),
 }
 
 
@@ -37,14 +41,14 @@ def register_envs() -> None:
     """Registers every id with Gymnasium (idempotent)."""
     import gymnasium
 
-    for env_id, (cls, steps) in ENV_IDS.items():
+    for env_id, (cls, _) in ENV_IDS.items():
         if env_id in gymnasium.registry:
             continue
+        # No max_episode_steps: the entry point wraps the env in its DurationLimit (see time_limit).
         gymnasium.register(
             id=env_id,
-            entry_point=f"{cls.__module__}:{cls.__name__}",
+            entry_point=f"{cls.__module__}:entry_point",
             vector_entry_point=f"srl_gym.vector:{cls.__name__.removesuffix('Env')}VectorEnv",
-            max_episode_steps=steps,
         )
 
 
@@ -59,6 +63,7 @@ def env_class(env_id: str) -> type[SrlEnv]:
 __all__ = [
     "ENV_IDS",
     "AssemblyEnv",
+    "DurationLimit",
     "ReachEnv",
     "SecureEnv",
     "SrlEnv",

@@ -93,9 +93,9 @@ REWARDS = """
 ARGUMENTS = """
     ## Arguments
 
-    ``gymnasium.make(id, **kwargs)``; a keyword left out keeps the Rust default. Unknown keywords raise a
-    ``ValueError`` listing the allowed ones; bad values raise ``InvalidOptionError`` (a ``ValueError``)
-    naming the field and its allowed range.
+    ``gymnasium.make(id, **kwargs)``; a keyword left out keeps the Rust default. Unknown keywords raise
+    ``UnknownArgumentError`` (both a ``TypeError`` and a ``ValueError``) listing the allowed ones; bad
+    values raise ``InvalidOptionError`` (a ``ValueError``) naming the field and its allowed range.
 
     ======================  ===============  ===========================================================
     keyword                 default          meaning
@@ -112,11 +112,15 @@ ARGUMENTS = """
     ``gravity_feedforward``  True            RNEA gravity feed-forward in the built-in PID
     ``max_joint_delta``     0.05             joint-target change per step at action 1 (rad)
     ``tube``                (see core)       dict: ``length`` 2.5 m, ``radius`` 0.02 m, ``mass`` 1.6 kg...
-    ``render_mode``         None             ``"rgb_array"`` or ``"human"`` (Matplotlib window)
+    ``render_mode``         None             ``"rgb_array"`` or ``"human"`` (Matplotlib window: the
+                                             ``human`` extra, ``pip install "srl-gym[human]"``)
     ``width``, ``height``   480, 480         frame size (px)
     ``camera``              None             None (third-person view) or dict of ``distance`` (m),
                                              ``azimuth``, ``elevation``, ``fovy`` (deg), ``target`` (m)
-    ``max_episode_steps``   per id           ``TimeLimit`` (``gymnasium.make``'s own argument)
+    ``time_limit``          per id           truncation after this many seconds of simulated time
+                                             (``None``: none); the steps follow ``frame_skip``
+    ``max_episode_steps``   None             ``TimeLimit`` (``gymnasium.make``'s own argument): also
+                                             truncate after this many steps (the first limit wins)
     ======================  ===============  ===========================================================
 
     ``env.unwrapped.config`` holds the complete configuration; ``get_state()`` / ``set_state(json)``
@@ -126,8 +130,10 @@ ARGUMENTS = """
 EPISODE_END_COMMON = """
     The episode terminates on success; on robot–human contact (``terminate_on_contact``); when the tube is
     dropped or the main gripper loses it after stage 2 (the secondary gripper in stage 8); and when the
-    simulation state becomes invalid (``info["error"]``, never a crash). It is truncated by Gymnasium's
-    ``TimeLimit`` after ``max_episode_steps`` (the unwrapped env has no step limit of its own; the vector
-    envs truncate inside the Rust batch at the same count). ``step`` after the end raises
+    simulation state becomes invalid (``info["error"]``, never a crash). It is truncated after the id's
+    time limit in simulated seconds (``time_limit``; the entry point's ``DurationLimit`` wrapper, a
+    ``TimeLimit`` reporting the step count in ``env.spec.max_episode_steps``) or a ``max_episode_steps``
+    given to ``gymnasium.make``, whichever comes first; the unwrapped env has no limit of its own; the
+    vector envs truncate inside the Rust batch at the same count. ``step`` after the end raises
     ``InvalidCallError``: call ``reset``.
 """

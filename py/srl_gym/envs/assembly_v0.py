@@ -4,13 +4,15 @@ from __future__ import annotations
 
 from srl_gym.envs import _spec
 from srl_gym.envs.base import SrlEnv
+from srl_gym.envs.time_limit import TimedEntryPoint
 
-#: The registered ``max_episode_steps`` (the Rust default at ``frame_skip`` 10, i.e. 60 s).
-MAX_EPISODE_STEPS = 4000
+#: The time limit in simulated seconds (4000 steps at the default ``frame_skip`` 10).
+EPISODE_SECONDS = 80.0
 
 
 class AssemblyEnv(SrlEnv):
     TASK = "assembly"
+    EPISODE_SECONDS = EPISODE_SECONDS
 
 
 AssemblyEnv.__doc__ = f"""``srl_gym/Assembly-v0``: stages 1-8 of the SRL tube-installation task.
@@ -37,9 +39,13 @@ AssemblyEnv.__doc__ = f"""``srl_gym/Assembly-v0``: stages 1-8 of the SRL tube-in
 
     Terminates on success: the end of stage 8 with the tube held by the secondary gripper.
 {_spec.EPISODE_END_COMMON}
-    Registered ``max_episode_steps``: {MAX_EPISODE_STEPS} (60 s at ``frame_skip`` 10).
+    Time limit: {EPISODE_SECONDS:g} s of simulated time, i.e. 4000 steps at ``frame_skip`` 10
+    (``max_episode_steps`` follows ``frame_skip`` unless given to ``gymnasium.make``).
 {_spec.ARGUMENTS}
     ## Version History
 
     - v0: initial version (Rust core ``srl-env-core`` 0.1).
     """
+
+#: The registered entry point: ``AssemblyEnv(**kwargs)`` within its time limit (``time_limit`` keyword).
+entry_point = TimedEntryPoint(AssemblyEnv)

@@ -3,10 +3,17 @@
 Constructor keywords are translated into an ``EnvConfig`` JSON override by :func:`config_overrides`; the
 Rust core validates every value (ranges, names) and raises ``InvalidOptionError`` (a ``ValueError``)
 naming the field. Defaults live in one place, the Rust ``EnvConfig``: a keyword left at ``None`` keeps it.
+An unknown keyword raises :class:`UnknownArgumentError`, both a ``TypeError`` (Python's convention, which
+clients such as TorchRL probe for) and a ``ValueError``.
+
+An env pickles, cloudpickles and deep-copies: its configuration, simulation state (``get_state``),
+``np_random`` and render settings travel, and the copy continues bit-identically. Seeds are any
+non-negative integer (:func:`core_seed`); a ``reset`` that raises changes nothing, ``np_random`` included.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import json
 from typing import Any, ClassVar
 
@@ -41,6 +48,12 @@ ALLOWED_KWARGS = CONFIG_KWARGS + RENDER_KWARGS
 DT = 0.002
 #: Seeds handed to the Rust core are drawn from ``[0, SEED_BOUND)`` when ``reset(seed=None)``.
 SEED_BOUND = 2**63
+#: The Rust core takes seeds below this (u64); larger seeds are mapped into ``[0, SEED_BOUND)``.
+CORE_SEED_LIMIT = 2**64
+#: Whether ``render_mode="human"`` can work here (it draws with Matplotlib, the ``human`` extra).
+HAS_MATPLOTLIB = importlib.util.find_spec("matplotlib") is not None
+#: What to install for ``render_mode="human"``.
+HUMAN_EXTRA_HINT = "pip install 'srl-gym[human]' (or pip install matplotlib)"
 #: A step limit the core never reaches: the single env leaves truncation to Gymnasium's ``TimeLimit``.
 NO_LIMIT = 2**53
 
@@ -48,11 +61,17 @@ NO_LIMIT = 2**53
 _RENAMED = {"reward_weights": "reward"}
 
 
+class UnknownArgumentError(_core.SrlGymError, TypeError, ValueError):
+    """An unknown keyword argument: a ``TypeError`` as Python's own functions raise (clients such as
+    TorchRL probe keywords and catch that), and a ``ValueError`` as documented before; the message lists
+    the allowed keywords."""
+
+
 def check_kwargs(kwargs: dict[str, Any], allowed: tuple[str, ...], what: str) -> None:
-    """Raises ``ValueError`` listing the allowed keywords if ``kwargs`` has any other."""
+    """Raises :class:`UnknownArgumentError` listing the allowed keywords if ``kwargs`` has any other."""
     unknown = sorted(set(kwargs) - set(allowed))
     if unknown:
-        raise ValueError(
+        raise UnknownArgumentError(
             f"{what} got unknown keyword argument(s) {', '.join(map(repr, unknown))}; "
             f"allowed: {', '.join(allowed)}"
         )
@@ -83,8 +102,38 @@ def config_overrides(**kwargs: Any) -> dict[str, Any]:
     return out
 
 
+def check_seed(seed: Any) -> int | None:
+    """``seed`` as a Python int (``None`` stays ``None``): any non-negative integer, NumPy's included;
+    a negative value, a ``bool``, a float or any other type raises ``ValueError``."""
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise ValueError(f"seed must be None or a non-negative integer, got {type(seed).__name__} {seed!r}")
+    if seed < 0:
+        raise ValueError(f"seed must be None or a non-negative integer, got {seed}")
+    return int(seed)
+
+
+def core_seed(seed: int | None, rng: np.random.Generator) -> int:
+    """The Rust core's u64 seed for a (checked) reset ``seed``: the seed itself below 2**64, else (and
+    for ``None``) a draw from ``rng``, which Gymnasium has just seeded from it (deterministic)."""
+    if seed is not None and seed < CORE_SEED_LIMIT:
+        return seed
+    return int(rng.integers(SEED_BOUND))
+
+
+def render_modes() -> list[str]:
+    """The render modes that work in this installation (``"human"`` only with Matplotlib)."""
+    return ["rgb_array", "human"] if HAS_MATPLOTLIB else ["rgb_array"]
+
+
 def check_render_args(render_mode: str | None, width: int, height: int, camera: dict | None) -> None:
     """Raises ``ValueError`` for an unknown render mode, a bad size or a camera that is not a dict."""
+    if render_mode == "human" and not HAS_MATPLOTLIB:
+        raise gym.error.DependencyNotInstalled(
+            f"render_mode='human' needs matplotlib, not installed: {HUMAN_EXTRA_HINT}; "
+            "render_mode='rgb_array' returns the frames as arrays"
+        )
     if render_mode not in (None, "rgb_array", "human"):
         raise ValueError(f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
     ints = isinstance(width, int | np.integer) and isinstance(height, int | np.integer)
@@ -128,8 +177,8 @@ class HumanViewer:
         try:
             import matplotlib.pyplot as plt
         except ImportError as e:  # pragma: no cover - depends on the installation
-            raise RuntimeError(
-                "render_mode='human' needs matplotlib (pip install matplotlib); "
+            raise gym.error.DependencyNotInstalled(
+                f"render_mode='human' needs matplotlib: {HUMAN_EXTRA_HINT}; "
                 "use render_mode='rgb_array' to get frames as arrays"
             ) from e
         self._plt = plt
@@ -164,7 +213,9 @@ class SrlEnv(gym.Env[np.ndarray, np.ndarray]):
 
     #: Rust task variant: ``"assembly"``, ``"reach"``, ``"trace"`` or ``"secure"``.
     TASK: ClassVar[str] = "assembly"
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
+    #: The id's time limit in simulated seconds (``srl_gym.envs.time_limit``); set by each variant.
+    EPISODE_SECONDS: ClassVar[float] = 80.0
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": render_modes(), "render_fps": 50}
 
     def __init__(
         self,
@@ -201,7 +252,8 @@ class SrlEnv(gym.Env[np.ndarray, np.ndarray]):
             tube=tube,
         )
         overrides["max_episode_steps"] = NO_LIMIT
-        self._core = _core.Env(self.TASK, json.dumps(overrides))
+        self._overrides_json = json.dumps(overrides)
+        self._core = _core.Env(self.TASK, self._overrides_json)
         self.config: dict[str, Any] = json.loads(self._core.config_json)
         self.observation_layout: dict[str, tuple[int, int]] = self._core.observation_layout
         self.observation_docs: dict[str, str] = self._core.observation_docs
@@ -221,9 +273,18 @@ class SrlEnv(gym.Env[np.ndarray, np.ndarray]):
         """Starts an episode. ``seed=None`` draws the core's seed from ``self.np_random``;
         ``options={"stage": k}`` starts at stage ``k`` (within the variant's stages)."""
         stage = check_options(options)
-        super().reset(seed=seed)
-        core_seed = seed if seed is not None else int(self.np_random.integers(SEED_BOUND))
-        obs = self._core.reset(core_seed, stage)
+        seed = check_seed(seed)
+        # A reset that raises must change nothing: keep the generator (and its state) to restore.
+        saved_rng, saved_seed = self._np_random, self._np_random_seed
+        saved_rng_state = None if saved_rng is None else saved_rng.bit_generator.state
+        try:
+            super().reset(seed=seed)
+            obs = self._core.reset(core_seed(seed, self.np_random), stage)
+        except BaseException:
+            if saved_rng is not None:
+                saved_rng.bit_generator.state = saved_rng_state
+            self._np_random, self._np_random_seed = saved_rng, saved_seed
+            raise
         if self.render_mode == "human":
             self.render()
         return obs, {}
@@ -254,6 +315,28 @@ class SrlEnv(gym.Env[np.ndarray, np.ndarray]):
             self._viewer.close()
             self._viewer = None
 
+    # -- pickling and copies --------------------------------------------------------------------------
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Everything but the native core (its config and simulation state travel as JSON) and the
+        viewer window (a copy opens its own)."""
+        state = self.__dict__.copy()
+        del state["_core"]
+        state["_viewer"] = None
+        try:
+            state["_sim_state"] = self._core.get_state()
+        except _core.InvalidCallError:  # never reset: the copy is fresh too
+            state["_sim_state"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        state = dict(state)
+        sim_state = state.pop("_sim_state")
+        self.__dict__.update(state)
+        self._core = _core.Env(self.TASK, self._overrides_json)
+        if sim_state is not None:
+            self._core.set_state(sim_state)
+
     # -- SRL extras ------------------------------------------------------------------------------------
 
     def get_state(self) -> str:
@@ -261,7 +344,10 @@ class SrlEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._core.get_state()
 
     def set_state(self, state: str) -> None:
-        """Restores a state from :meth:`get_state`; the episode then continues bit-identically."""
+        """Restores a state from :meth:`get_state`; the episode then continues bit-identically.
+
+        A state of another id, another state-format version or a corrupted text raises
+        ``InvalidStateError`` (a ``ValueError``) naming why, and changes nothing."""
         self._core.set_state(state)
 
     @property

@@ -4,13 +4,15 @@ from __future__ import annotations
 
 from srl_gym.envs import _spec
 from srl_gym.envs.base import SrlEnv
+from srl_gym.envs.time_limit import TimedEntryPoint
 
-#: The registered ``max_episode_steps`` (the Rust default at ``frame_skip`` 10, i.e. 12 s).
-MAX_EPISODE_STEPS = 600
+#: The time limit in simulated seconds (600 steps at the default ``frame_skip`` 10).
+EPISODE_SECONDS = 12.0
 
 
 class SecureEnv(SrlEnv):
     TASK = "secure"
+    EPISODE_SECONDS = EPISODE_SECONDS
 
 
 SecureEnv.__doc__ = f"""``srl_gym/Secure-v0``: stages 7-8 of the SRL tube-installation task.
@@ -30,9 +32,13 @@ SecureEnv.__doc__ = f"""``srl_gym/Secure-v0``: stages 7-8 of the SRL tube-instal
 
     Terminates on success: the end of stage 8 with the secondary gripper holding.
 {_spec.EPISODE_END_COMMON}
-    Registered ``max_episode_steps``: {MAX_EPISODE_STEPS} (12 s at ``frame_skip`` 10).
+    Time limit: {EPISODE_SECONDS:g} s of simulated time, i.e. 600 steps at ``frame_skip`` 10
+    (``max_episode_steps`` follows ``frame_skip`` unless given to ``gymnasium.make``).
 {_spec.ARGUMENTS}
     ## Version History
 
     - v0: initial version (Rust core ``srl-env-core`` 0.1).
     """
+
+#: The registered entry point: ``SecureEnv(**kwargs)`` within its time limit (``time_limit`` keyword).
+entry_point = TimedEntryPoint(SecureEnv)

@@ -4,13 +4,15 @@ from __future__ import annotations
 
 from srl_gym.envs import _spec
 from srl_gym.envs.base import SrlEnv
+from srl_gym.envs.time_limit import TimedEntryPoint
 
-#: The registered ``max_episode_steps`` (the Rust default at ``frame_skip`` 10, i.e. 24 s).
-MAX_EPISODE_STEPS = 1800
+#: The time limit in simulated seconds (1800 steps at the default ``frame_skip`` 10).
+EPISODE_SECONDS = 36.0
 
 
 class TraceEnv(SrlEnv):
     TASK = "trace"
+    EPISODE_SECONDS = EPISODE_SECONDS
 
 
 TraceEnv.__doc__ = f"""``srl_gym/Trace-v0``: stages 3-6 of the SRL tube-installation task.
@@ -30,9 +32,13 @@ TraceEnv.__doc__ = f"""``srl_gym/Trace-v0``: stages 3-6 of the SRL tube-installa
 
     Terminates on success: the end of stage 6 with the main gripper still holding.
 {_spec.EPISODE_END_COMMON}
-    Registered ``max_episode_steps``: {MAX_EPISODE_STEPS} (24 s at ``frame_skip`` 10).
+    Time limit: {EPISODE_SECONDS:g} s of simulated time, i.e. 1800 steps at ``frame_skip`` 10
+    (``max_episode_steps`` follows ``frame_skip`` unless given to ``gymnasium.make``).
 {_spec.ARGUMENTS}
     ## Version History
 
     - v0: initial version (Rust core ``srl-env-core`` 0.1).
     """
+
+#: The registered entry point: ``TraceEnv(**kwargs)`` within its time limit (``time_limit`` keyword).
+entry_point = TimedEntryPoint(TraceEnv)

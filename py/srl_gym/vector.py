@@ -60,6 +60,11 @@ EPISODE_SECONDS = {
 }
 
 
+#: Bounds that catch absurd sizes before the core tries to allocate them (split bigger batches).
+MAX_NUM_ENVS = 2**16
+MAX_THREADS = 1024
+
+
 def default_threads(num_envs: int) -> int:
     """One worker thread per env, at most one per CPU core."""
     return max(1, min(num_envs, os.cpu_count() or 1))
@@ -87,11 +92,13 @@ class BatchDriver:
         time_limit: float | str | None = DEFAULT,
         **config: Any,
     ) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) or \
+                not 1 <= num_envs <= MAX_NUM_ENVS:
+            raise ValueError(f"num_envs must be an integer in 1..{MAX_NUM_ENVS}, got {num_envs!r}")
         threads = default_threads(int(num_envs)) if threads is None else threads
-        if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or threads < 1:
-            raise ValueError(f"threads must be an integer >= 1, got {threads!r}")
+        if isinstance(threads, bool) or not isinstance(threads, int | np.integer) or \
+                not 1 <= threads <= MAX_THREADS:
+            raise ValueError(f"threads must be an integer in 1..{MAX_THREADS}, got {threads!r}")
         overrides = config_overrides(**config)
         limits = [] if max_episode_steps is None else [_check_steps(max_episode_steps)]
         if isinstance(time_limit, str) and time_limit == DEFAULT:

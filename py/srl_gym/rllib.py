@@ -47,14 +47,15 @@ class EnvCreator:
 def register(env_ids: Iterable[str] | None = None) -> list[str]:
     """Registers ``env_ids`` (default: every SRL Gym id) with ``ray.tune.registry.register_env``, each
     under its Gymnasium id; returns the ids. Needs ``ray`` (``pip install "ray[rllib]"``)."""
-    try:
-        from ray.tune.registry import register_env
-    except ImportError as e:
-        raise ImportError('srl_gym.rllib.register() needs Ray RLlib: pip install "ray[rllib]"') from e
     ids = list(ENV_IDS) if env_ids is None else list(env_ids)
     for env_id in ids:
         if env_id not in ENV_IDS:
             raise ValueError(f"unknown SRL Gym env id {env_id!r}; known: {', '.join(ENV_IDS)}")
+    try:
+        from ray.tune.registry import register_env
+    except ImportError as e:
+        raise ImportError('srl_gym.rllib.register() needs Ray RLlib: pip install "ray[rllib]"') from e
+    for env_id in ids:
         register_env(env_id, EnvCreator(env_id))
     return ids
 

@@ -71,9 +71,10 @@ def check_kwargs(kwargs: dict[str, Any], allowed: tuple[str, ...], what: str) ->
     """Raises :class:`UnknownArgumentError` listing the allowed keywords if ``kwargs`` has any other."""
     unknown = sorted(set(kwargs) - set(allowed))
     if unknown:
+        # Python's own wording, which clients match (TorchRL drops ``frameskip`` on exactly this).
         raise UnknownArgumentError(
-            f"{what} got unknown keyword argument(s) {', '.join(map(repr, unknown))}; "
-            f"allowed: {', '.join(allowed)}"
+            f"{what} got an unexpected keyword argument {unknown[0]!r}: unknown keyword argument(s) "
+            f"{', '.join(map(repr, unknown))}; allowed: {', '.join(allowed)}"
         )
 
 

@@ -130,7 +130,9 @@ def fuzz_make() -> None:
                 env.reset(seed=0)
                 env.step(np.zeros(16, np.float32))
                 env.close()
-            attempt(f"make({key}={v!r:.60})", make)
+            # Gymnasium 1.2's TimeLimit asserts its max_episode_steps (gymnasium.make's own argument).
+            also = (AssertionError,) if key == "max_episode_steps" else ()
+            attempt(f"make({key}={v!r:.60})", make, also=also)
 
 
 def fuzz_make_vec() -> None:

@@ -1,17 +1,18 @@
 """The Gymnasium envs of SRL Gym, one module per env id, registered by :func:`register_envs`
 (called on ``import srl_gym``).
 
-=====================  =========================  ======================  ==========  ==================
+=====================  =========================  ======================  ==========  =====================
 env id                 class                      stages                  time limit  steps (frame_skip 10)
-=====================  =========================  ======================  ==========  ==================
+=====================  =========================  ======================  ==========  =====================
 ``srl_gym/Assembly-v0``  :class:`AssemblyEnv`     1-8 (the whole task)    80 s        4000
 ``srl_gym/Reach-v0``     :class:`ReachEnv`        2 (main arm grasps)     12 s        600
 ``srl_gym/Trace-v0``     :class:`TraceEnv`        3-6 (trace the hand)    36 s        1800
 ``srl_gym/Secure-v0``    :class:`SecureEnv`       7-8 (secondary grasps)  12 s        600
-=====================  =========================  ======================  ==========  ==================
+=====================  =========================  ======================  ==========  =====================
 
-The time limit is simulated time (:mod:`srl_gym.envs.time_limit`): ``max_episode_steps`` follows
-``frame_skip`` unless given to ``gymnasium.make``.
+The time limit is simulated time (:mod:`srl_gym.envs.time_limit`), so the step limit follows
+``frame_skip``; the ``time_limit`` keyword changes it, and a ``max_episode_steps`` given to
+``gymnasium.make`` also applies (the first limit reached truncates).
 
 Each id also has a ``vector_entry_point`` (:class:`srl_gym.vector.SrlVectorEnv` subclasses over the
 batched Rust env):

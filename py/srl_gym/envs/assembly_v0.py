@@ -40,7 +40,7 @@ AssemblyEnv.__doc__ = f"""``srl_gym/Assembly-v0``: stages 1-8 of the SRL tube-in
     Terminates on success: the end of stage 8 with the tube held by the secondary gripper.
 {_spec.EPISODE_END_COMMON}
     Time limit: {EPISODE_SECONDS:g} s of simulated time, i.e. 4000 steps at ``frame_skip`` 10
-    (``max_episode_steps`` follows ``frame_skip`` unless given to ``gymnasium.make``).
+    (the step limit follows ``frame_skip``; ``time_limit`` changes it, see Episode End).
 {_spec.ARGUMENTS}
     ## Version History
 

@@ -54,7 +54,8 @@ CORE_SEED_LIMIT = 2**64
 HAS_MATPLOTLIB = importlib.util.find_spec("matplotlib") is not None
 #: What to install for ``render_mode="human"``.
 HUMAN_EXTRA_HINT = "pip install 'srl-gym[human]' (or pip install matplotlib)"
-#: A step limit the core never reaches: the single env leaves truncation to Gymnasium's ``TimeLimit``.
+#: A step limit the core never reaches: the single env leaves truncation to its wrappers
+#: (:class:`srl_gym.envs.time_limit.DurationLimit`, Gymnasium's ``TimeLimit``).
 NO_LIMIT = 2**53
 
 #: ``EnvConfig`` field of each keyword whose name differs.

@@ -33,7 +33,7 @@ ReachEnv.__doc__ = f"""``srl_gym/Reach-v0``: stage 2 of the SRL tube-installatio
     Terminates on success: the main gripper holds the tube at the end of stage 2.
 {_spec.EPISODE_END_COMMON}
     Time limit: {EPISODE_SECONDS:g} s of simulated time, i.e. 600 steps at ``frame_skip`` 10
-    (``max_episode_steps`` follows ``frame_skip`` unless given to ``gymnasium.make``).
+    (the step limit follows ``frame_skip``; ``time_limit`` changes it, see Episode End).
 {_spec.ARGUMENTS}
     ## Version History
 

@@ -33,7 +33,7 @@ SecureEnv.__doc__ = f"""``srl_gym/Secure-v0``: stages 7-8 of the SRL tube-instal
     Terminates on success: the end of stage 8 with the secondary gripper holding.
 {_spec.EPISODE_END_COMMON}
     Time limit: {EPISODE_SECONDS:g} s of simulated time, i.e. 600 steps at ``frame_skip`` 10
-    (``max_episode_steps`` follows ``frame_skip`` unless given to ``gymnasium.make``).
+    (the step limit follows ``frame_skip``; ``time_limit`` changes it, see Episode End).
 {_spec.ARGUMENTS}
     ## Version History
 

@@ -33,7 +33,7 @@ TraceEnv.__doc__ = f"""``srl_gym/Trace-v0``: stages 3-6 of the SRL tube-installa
     Terminates on success: the end of stage 6 with the main gripper still holding.
 {_spec.EPISODE_END_COMMON}
     Time limit: {EPISODE_SECONDS:g} s of simulated time, i.e. 1800 steps at ``frame_skip`` 10
-    (``max_episode_steps`` follows ``frame_skip`` unless given to ``gymnasium.make``).
+    (the step limit follows ``frame_skip``; ``time_limit`` changes it, see Episode End).
 {_spec.ARGUMENTS}
     ## Version History
 

@@ -70,7 +70,7 @@ def test_vector_env_seeds() -> None:
                             threads=1)
 
     envs, twin = make(), make()
-    for seed in (2**64 - 1, 2**90, [2**70, 5], [None, 2**64]):
+    for seed in (2**64 - 1, 2**90, [2**70, 5], [None, 2**64], np.array([3, 4])):
         oa, ob = envs.reset(seed=seed)[0], twin.reset(seed=seed)[0]
         assert np.array_equal(oa, ob)
     # Env i of a vector env seeded s equals a single env seeded s + i, huge seeds included.

@@ -140,8 +140,8 @@ class BatchDriver:
                 self.rngs = [seeding.np_random(base + i)[0] for i in range(n)]
                 return self.core.observations()
             seeds: list[int | None] = [None if base is None else base + i for i in range(n)]
-        elif isinstance(seed, Sequence) and not isinstance(seed, str | bytes):
-            seeds = [check_seed(s) for s in seed]
+        elif isinstance(seed, Sequence | np.ndarray) and not isinstance(seed, str | bytes):
+            seeds = [check_seed(s) for s in (seed.tolist() if isinstance(seed, np.ndarray) else seed)]
             if len(seeds) != n:
                 raise ValueError(f"seed must be an int, None or a sequence of {n} seeds, got {len(seeds)}")
         else:

@@ -43,7 +43,8 @@ fn state(env: &Env) -> SimState {
 fn edit_state(env: &mut Env, edit: impl FnOnce(&mut SimState)) {
     let mut s = state(env);
     edit(&mut s);
-    env.set_state(&serde_json::to_string(&s).unwrap()).unwrap();
+    let snapshot = env_core::env::snapshot::encode(env.config().task, &s).unwrap();
+    env.set_state(&snapshot).unwrap();
 }
 
 #[test]

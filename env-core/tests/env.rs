@@ -520,7 +520,8 @@ fn failures_have_their_snake_case_names_everywhere() {
         !json.contains("warnings"),
         "a zero warning count is not written"
     );
-    env.set_state(&json).unwrap();
+    let snapshot = env_core::env::snapshot::encode(env.config().task, &s).unwrap();
+    env.set_state(&snapshot).unwrap();
     assert_eq!(state(&env).status.failure, Some(Failure::TracingLost));
 }
 

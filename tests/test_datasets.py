@@ -135,11 +135,14 @@ def test_infos_recorded_when_keys_match(tmp_path, monkeypatch):
     assert ep.infos["failure"][0] == b""
 
 
-def test_forced_record_infos_with_differing_keys_raises(tmp_path):
-    if _reset_and_step_info_keys_match():
-        pytest.skip("this build reports the same info keys at reset and step")
-    with pytest.raises(ValueError, match="info keys"):
-        datasets.collect(ENV, episodes=1, seed=0, out=tmp_path / "x", record_infos=True, progress=False)
+def test_info_key_check_sees_missing_and_nested_keys():
+    # Minari's record_infos needs one key structure over the episode: the check behind collect's
+    # automatic choice (and its ValueError when record_infos=True is forced on differing keys).
+    same = {"a": 1.0, "terms": {"x": 0.0, "y": 0.0}}
+    assert datasets._same_keys(same, {"a": 2.0, "terms": {"x": 1.0, "y": 1.0}})
+    assert not datasets._same_keys(same, {"terms": {"x": 0.0, "y": 0.0}})
+    assert not datasets._same_keys(same, {"a": 1.0, "terms": {"x": 0.0}})
+    assert not datasets._same_keys(same, {"a": 1.0, "b": 0.0, "terms": {"x": 0.0, "y": 0.0}})
 
 
 def test_bad_arguments(dataset_dir, tmp_path):

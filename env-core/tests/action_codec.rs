@@ -78,6 +78,13 @@ struct Coverage {
 }
 
 #[track_caller]
+/// Every outcome the property covers happened often enough to count as tested.
+fn assert_each_seen(coverage: &Coverage, outcomes: &[(&str, usize)]) {
+    for (name, n) in outcomes {
+        assert!(*n > 100, "only {n} {name} cases: {coverage:?}");
+    }
+}
+
 fn assert_close(what: &str, got: f64, expected: f64, scale: f64) {
     let tolerance = CHANNEL_ROUNDING * scale + 1e-12;
     assert!(
@@ -194,14 +201,15 @@ fn joint_delta_round_trip_reaches_or_limits_the_target() {
             );
         }
     }
-    for (name, n) in [
-        ("reached", coverage.reached),
-        ("velocity-limited", coverage.velocity_limited),
-        ("delta-limited", coverage.delta_limited),
-        ("range-limited", coverage.range_limited),
-    ] {
-        assert!(n > 100, "only {n} {name} cases: {coverage:?}");
-    }
+    assert_each_seen(
+        &coverage,
+        &[
+            ("reached", coverage.reached),
+            ("velocity-limited", coverage.velocity_limited),
+            ("delta-limited", coverage.delta_limited),
+            ("range-limited", coverage.range_limited),
+        ],
+    );
 }
 
 #[test]
@@ -284,14 +292,15 @@ fn joint_position_round_trip_reaches_or_limits_the_target() {
             );
         }
     }
-    for (name, n) in [
-        ("reached", coverage.reached),
-        ("velocity-limited", coverage.velocity_limited),
-        ("range-limited", coverage.range_limited),
-        ("wrapped across ±π", coverage.wrapped),
-    ] {
-        assert!(n > 100, "only {n} {name} cases: {coverage:?}");
-    }
+    assert_each_seen(
+        &coverage,
+        &[
+            ("reached", coverage.reached),
+            ("velocity-limited", coverage.velocity_limited),
+            ("range-limited", coverage.range_limited),
+            ("wrapped across ±π", coverage.wrapped),
+        ],
+    );
 }
 
 #[test]

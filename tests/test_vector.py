@@ -195,3 +195,18 @@ def test_core_infos_before_reset() -> None:
     check_reset_info(core.info(0))
     with pytest.raises(srl_gym.InvalidCallError):
         core.infos()
+
+
+def test_core_info_dicts_equal_per_env_infos() -> None:
+    core = _core.BatchEnv("reach", "{}", 3, 2)
+    with pytest.raises(srl_gym.InvalidCallError, match="before every env was reset"):
+        core.info_dicts()
+    core.reset(5)
+    core.step(np.zeros((3, _core.ACTION_SIZE), np.float32))
+    dicts = core.info_dicts()
+    assert len(dicts) == 3
+    for i, info in enumerate(dicts):
+        expected = core.info(i)
+        assert info.keys() == expected.keys()
+        for key, value in info.items():
+            np.testing.assert_equal(value, expected[key])

@@ -17,7 +17,7 @@ use numpy::{
 };
 use pyo3::exceptions::PyIndexError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::env::{metrics_dict, reset_options};
 use crate::errors::{self, IntoPyResult, OrBusy};
@@ -72,6 +72,20 @@ impl BatchEnv {
                 .try_run(py, move |s| s.batch.write_observations(out))?;
         }
         Ok(obs.to_owned_array().into_pyarray(py))
+    }
+
+    /// A copy of every env's last [`StepInfo`], or `InvalidCallError` before every env was reset.
+    fn step_infos(&self, py: Python<'_>) -> PyResult<Vec<StepInfo>> {
+        self.inner.try_run(py, |s| {
+            s.batch
+                .envs()
+                .iter()
+                .map(|env| env.info().cloned())
+                .collect::<Option<Vec<StepInfo>>>()
+                .ok_or_else(|| {
+                    env_core::Error::InvalidCall("info requested before every env was reset".into())
+                })
+        })
     }
 
     /// Writes env `i`'s observation `obs` into its row of the obs buffer.
@@ -249,19 +263,22 @@ impl BatchEnv {
 
     /// The info of every env's last `reset` or `step` as columns, one per key of `INFO_FIELDS`:
     /// `(N,)` arrays (`str` keys as object arrays), `grasp_forces` `(N, 4, 3)`, `reward_terms`
-    /// `{name: (N,)}`. Raises `InvalidCallError` before every env has been reset.
-    fn infos<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let infos = self.inner.try_run(py, |s| {
-            s.batch
-                .envs()
-                .iter()
-                .map(|env| env.info().cloned())
-                .collect::<Option<Vec<StepInfo>>>()
-                .ok_or_else(|| {
-                    env_core::Error::InvalidCall("infos() called before every env was reset".into())
-                })
-        })?;
-        info_columns(py, &infos)
+    /// `{name: (N,)}`; with `masks`, an all-`True` `_key` `(N,)` bool array beside every key (nested ones
+    /// included). Raises `InvalidCallError` before every env has been reset.
+    #[pyo3(signature = (masks = false))]
+    fn infos<'py>(&self, py: Python<'py>, masks: bool) -> PyResult<Bound<'py, PyDict>> {
+        info_columns(py, &self.step_infos(py)?, masks)
+    }
+
+    /// Every env's info of its last `reset` or `step` in the single-env format, as a list (one dict
+    /// per env). Raises `InvalidCallError` before every env has been reset.
+    fn info_dicts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let infos = self.step_infos(py)?;
+        let dicts = infos
+            .iter()
+            .map(|info| info_dict(py, info))
+            .collect::<PyResult<Vec<_>>>()?;
+        PyList::new(py, dicts)
     }
 
     /// The info of env `i`'s last `reset` or `step` in the single-env format (`None` before its

@@ -9,6 +9,7 @@
 use env_core::env::{RewardTerms, StepInfo};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1};
+use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyString, PyTuple};
@@ -145,19 +146,30 @@ pub const INFO_FIELDS: [InfoField; 10] = [
 struct Keys {
     fields: Vec<Py<PyString>>,
     terms: Vec<Py<PyString>>,
+    /// `_key` for every field and term key, the vector form's masks.
+    masks: Vec<(Py<PyString>, Py<PyString>)>,
 }
 
 fn keys(py: Python<'_>) -> &'static Keys {
     static KEYS: PyOnceLock<Keys> = PyOnceLock::new();
-    KEYS.get_or_init(py, || Keys {
-        fields: INFO_FIELDS
-            .iter()
-            .map(|f| PyString::intern(py, f.name).unbind())
-            .collect(),
-        terms: RewardTerms::NAMES
-            .iter()
-            .map(|n| PyString::intern(py, n).unbind())
-            .collect(),
+    KEYS.get_or_init(py, || {
+        let names = INFO_FIELDS.iter().map(|f| f.name).chain(RewardTerms::NAMES);
+        Keys {
+            fields: INFO_FIELDS
+                .iter()
+                .map(|f| PyString::intern(py, f.name).unbind())
+                .collect(),
+            terms: RewardTerms::NAMES
+                .iter()
+                .map(|n| PyString::intern(py, n).unbind())
+                .collect(),
+            masks: names
+                .map(|n| {
+                    let key = PyString::intern(py, n).unbind();
+                    (key, PyString::intern(py, &format!("_{n}")).unbind())
+                })
+                .collect(),
+        }
     })
 }
 
@@ -198,48 +210,86 @@ pub fn info_dict<'py>(py: Python<'py>, info: &StepInfo) -> PyResult<Bound<'py, P
 }
 
 /// The infos of N envs as columns: `{key: (N, ...) array}` (str keys as object arrays, `reward_terms`
-/// as a dict of `(N,)` arrays).
-pub fn info_columns<'py>(py: Python<'py>, infos: &[StepInfo]) -> PyResult<Bound<'py, PyDict>> {
+/// as a dict of `(N,)` arrays). With `masks`, every key (nested ones included) has a `_key` beside it:
+/// an all-`True` `(N,)` bool array of its own (Gymnasium's vector form, where every env has an info).
+pub fn info_columns<'py>(
+    py: Python<'py>,
+    infos: &[StepInfo],
+    masks: bool,
+) -> PyResult<Bound<'py, PyDict>> {
     let n = infos.len();
+    let keys = keys(py);
     let d = PyDict::new(py);
-    for (field, key) in INFO_FIELDS.iter().zip(&keys(py).fields) {
-        let key = key.bind(py);
-        match field.read {
-            Read::Int(f) => d.set_item(
-                key,
-                infos.iter().map(f).collect::<Array1<_>>().into_pyarray(py),
-            )?,
-            Read::Bool(f) => d.set_item(
-                key,
-                infos.iter().map(f).collect::<Array1<_>>().into_pyarray(py),
-            )?,
-            Read::Float(f) => d.set_item(
-                key,
-                infos.iter().map(f).collect::<Array1<_>>().into_pyarray(py),
-            )?,
+    let set =
+        |d: &Bound<'py, PyDict>, key: &Py<PyString>, value: Bound<'py, PyAny>| -> PyResult<()> {
+            d.set_item(key.bind(py), value)?;
+            if masks {
+                let (_, mask_key) = keys
+                    .masks
+                    .iter()
+                    .find(|(k, _)| k.is(key))
+                    .ok_or_else(|| PyKeyError::new_err(key.clone_ref(py)))?;
+                d.set_item(
+                    mask_key.bind(py),
+                    Array1::from_elem(n, true).into_pyarray(py),
+                )?;
+            }
+            Ok(())
+        };
+    for (field, key) in INFO_FIELDS.iter().zip(&keys.fields) {
+        let value = match field.read {
+            Read::Int(f) => infos
+                .iter()
+                .map(f)
+                .collect::<Array1<_>>()
+                .into_pyarray(py)
+                .into_any(),
+            Read::Bool(f) => infos
+                .iter()
+                .map(f)
+                .collect::<Array1<_>>()
+                .into_pyarray(py)
+                .into_any(),
+            Read::Float(f) => infos
+                .iter()
+                .map(f)
+                .collect::<Array1<_>>()
+                .into_pyarray(py)
+                .into_any(),
             Read::Str(f) => {
+                // The values repeat (stage names, "" while nothing failed): one str object per value.
+                let mut made: Vec<(&str, Py<PyAny>)> = Vec::new();
                 let strings = infos
                     .iter()
-                    .map(|i| PyString::new(py, f(i)).into_any().unbind())
+                    .map(|i| {
+                        let text = f(i);
+                        if let Some((_, s)) = made.iter().find(|(t, _)| *t == text) {
+                            return s.clone_ref(py);
+                        }
+                        let s = PyString::new(py, text).into_any().unbind();
+                        made.push((text, s.clone_ref(py)));
+                        s
+                    })
                     .collect::<Vec<Py<PyAny>>>();
-                d.set_item(key, PyArray1::from_vec(py, strings))?
+                PyArray1::from_vec(py, strings).into_any()
             }
             Read::Forces(f) => {
                 let all: Vec<_> = infos.iter().map(f).collect();
-                let array = Array3::from_shape_fn((n, 4, 3), |(i, h, k)| all[i][h][k]);
-                d.set_item(key, array.into_pyarray(py))?
+                Array3::from_shape_fn((n, 4, 3), |(i, h, k)| all[i][h][k])
+                    .into_pyarray(py)
+                    .into_any()
             }
             Read::Terms(f) => {
                 let all: Vec<_> = infos.iter().map(f).collect();
-                let columns = (0..TERMS).map(|t| {
-                    all.iter()
-                        .map(|v| v[t])
-                        .collect::<Array1<_>>()
-                        .into_pyarray(py)
-                });
-                d.set_item(key, terms_dict(py, columns)?)?
+                let terms = PyDict::new(py);
+                for (t, term_key) in keys.terms.iter().enumerate() {
+                    let column = all.iter().map(|v| v[t]).collect::<Array1<_>>();
+                    set(&terms, term_key, column.into_pyarray(py).into_any())?;
+                }
+                terms.into_any()
             }
-        }
+        };
+        set(&d, key, value)?;
     }
     Ok(d)
 }

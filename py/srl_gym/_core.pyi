@@ -236,10 +236,14 @@ class BatchEnv(EnvSpec):
         buffers ``(obs, rewards, terminated, truncated)``, overwritten by the next call."""
     def observations(self) -> _Float32Array:
         """``(N, obs)`` (a copy)."""
-    def infos(self) -> dict[str, Any]:
+    def infos(self, masks: bool = False) -> dict[str, Any]:
         """Every env's info of its last reset or step as columns, one per key of :data:`INFO_FIELDS`
-        (``(N, ...)`` arrays; ``reward_terms`` a dict of ``(N,)`` arrays); :class:`InvalidCallError`
-        before every env was reset."""
+        (``(N, ...)`` arrays; ``reward_terms`` a dict of ``(N,)`` arrays); with ``masks`` an all-``True``
+        ``_key`` bool array beside every key (nested ones included); :class:`InvalidCallError` before
+        every env was reset."""
+    def info_dicts(self) -> list[_Info]:
+        """Every env's info of its last reset or step in the single-env format, one dict per env;
+        :class:`InvalidCallError` before every env was reset."""
     def info(self, i: int) -> _Info | None:
         """Env ``i``'s info of its last reset or step in the single-env format (``None`` before its
         first reset)."""

@@ -93,7 +93,7 @@ class SrlVecEnv(VecEnv):
         obs = self.driver.reset(seeds, options.get("stage"))
         self._reset_seeds()
         self._reset_options()
-        self.reset_infos = [self.driver.info(i) for i in range(self.num_envs)]
+        self.reset_infos = self.core.info_dicts()
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -107,7 +107,7 @@ class SrlVecEnv(VecEnv):
         obs = obs.copy()
         dones = terminated | truncated
         # Every key of `_core.INFO_FIELDS` at every step; an ending step adds SB3's two keys.
-        infos: list[dict[str, Any]] = [self.driver.info(i) for i in range(self.num_envs)]
+        infos: list[dict[str, Any]] = self.core.info_dicts()
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = obs[i].copy()
             infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])

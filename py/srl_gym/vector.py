@@ -201,7 +201,7 @@ class BatchDriver:
         """The info of every env's last reset or step in Gymnasium's dict-of-arrays form: every key of
         ``_core.INFO_FIELDS`` (``reward_terms`` a dict of arrays), each with an all-``True`` ``_key``
         mask (every env has an info, so the keys never vary)."""
-        return _with_masks(self.core.infos(), np.ones(self.num_envs, dtype=bool))
+        return self.core.infos(masks=True)
 
     def info(self, i: int) -> dict[str, Any]:
         """Env ``i``'s info of its last reset or step in the single-env form."""
@@ -209,15 +209,6 @@ class BatchDriver:
         if info is None:
             raise _core.InvalidCallError(f"env {i} has no info before its first reset")
         return info
-
-
-def _with_masks(columns: dict[str, Any], mask: np.ndarray) -> dict[str, Any]:
-    """``columns`` with a ``_key`` mask (a copy of ``mask``) beside every key, nested dicts included."""
-    out: dict[str, Any] = {}
-    for key, value in columns.items():
-        out[key] = _with_masks(value, mask) if isinstance(value, dict) else value
-        out["_" + key] = mask.copy()
-    return out
 
 
 def _check_steps(steps: Any) -> int:

@@ -1,14 +1,16 @@
 //! N environments of one configuration stepped in parallel on a dedicated rayon pool (the vector env's
 //! core, docs/architecture.md).
 //!
-//! The batch owns its envs and a `ThreadPool` of a fixed size; `step` validates the whole batch first
+//! The batch owns its envs and, for `threads > 1`, a `ThreadPool` of `threads - 1` workers: a step splits
+//! the envs into `threads` contiguous chunks, steps the first on the calling thread and the others on the
+//! workers, so one thread never hands off (no wake-up latency) and the caller is one of the `threads`.
+//! `step` validates the whole batch first
 //! (shapes, non-finite actions, envs that need a reset), so on error nothing has been stepped, then steps
 //! every env in parallel writing into caller-owned, row-major buffers. Env `i` is seeded with `seed + i`
 //! and depends on nothing else, so its trajectory is the same for every batch size and thread count.
 //! Autoreset is left to the caller ([`BatchEnv::reset_one`]); each env keeps the [`StepInfo`] of its
 //! last reset or step ([`Env::info`]) for info dicts.
 
-use rayon::prelude::*;
 use rayon::ThreadPool;
 
 use super::{Env, EnvConfig, ResetOptions, StepInfo, ACTION_SIZE};
@@ -18,13 +20,15 @@ use crate::error::{Error, Result};
 #[derive(Debug)]
 pub struct BatchEnv {
     envs: Vec<Env>,
-    pool: ThreadPool,
+    /// `threads - 1` workers beside the calling thread; `None` for one thread.
+    pool: Option<ThreadPool>,
     threads: usize,
     obs_size: usize,
 }
 
 impl BatchEnv {
-    /// Builds `n` environments of `config` and a pool of `threads` worker threads.
+    /// Builds `n` environments of `config` stepped by `threads` threads (the caller and a pool of
+    /// `threads - 1` workers).
     ///
     /// # Errors
     /// [`Error::InvalidOption`] for `n == 0`, `threads == 0`, a pool that cannot be built, or an invalid
@@ -48,15 +52,20 @@ impl BatchEnv {
         let obs_size = first.layout().size;
         let mut envs = Vec::with_capacity(n);
         envs.resize(n, first);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .thread_name(|i| format!("srl-batch-{i}"))
-            .build()
-            .map_err(|e| Error::InvalidOption {
-                name: "threads".into(),
-                value: format!("{threads} ({e})"),
-                allowed: "a thread count the system can start".into(),
-            })?;
+        let pool = if threads == 1 {
+            None
+        } else {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads - 1)
+                .thread_name(|i| format!("srl-batch-{i}"))
+                .build()
+                .map_err(|e| Error::InvalidOption {
+                    name: "threads".into(),
+                    value: format!("{threads} ({e})"),
+                    allowed: "a thread count the system can start".into(),
+                })?;
+            Some(pool)
+        };
         Ok(Self {
             envs,
             pool,
@@ -75,7 +84,7 @@ impl BatchEnv {
         self.envs.is_empty()
     }
 
-    /// Worker threads of the pool.
+    /// Threads that step the batch (the calling thread included).
     pub fn threads(&self) -> usize {
         self.threads
     }
@@ -143,14 +152,10 @@ impl BatchEnv {
     /// # Errors
     /// The first (lowest-index) reset error.
     pub fn reset_all_with(&mut self, seed: u64, options: ResetOptions) -> Result<()> {
-        let envs = &mut self.envs;
-        let results: Vec<Result<()>> = self.pool.install(|| {
-            envs.par_iter_mut()
-                .enumerate()
-                .map(|(i, env)| env.reset(seed.wrapping_add(i as u64), options).map(|_| ()))
-                .collect()
-        });
-        results.into_iter().collect()
+        let mut items: Vec<(usize, &mut Env)> = self.envs.iter_mut().enumerate().collect();
+        run_chunks(self.pool.as_ref(), &mut items, |(i, env)| {
+            env.reset(seed.wrapping_add(*i as u64), options).map(|_| ())
+        })
     }
 
     /// Resets env `i` with `seed` (the caller's autoreset).
@@ -292,31 +297,72 @@ impl BatchEnv {
                 "env {i} {why}; call reset_one({i}, seed) before step()"
             )));
         }
-        let obs_size = self.obs_size;
-        let envs = &mut self.envs;
-        self.pool.install(|| {
-            (
-                envs.par_iter_mut().enumerate(),
-                actions.par_chunks_exact(ACTION_SIZE),
-                obs_out.par_chunks_exact_mut(obs_size),
-                reward_out.par_iter_mut(),
-                terminated_out.par_iter_mut(),
-                truncated_out.par_iter_mut(),
+        let mut items: Vec<StepItem<'_>> = self
+            .envs
+            .iter_mut()
+            .zip(actions.chunks_exact(ACTION_SIZE))
+            .zip(obs_out.chunks_exact_mut(self.obs_size))
+            .zip(reward_out.iter_mut())
+            .zip(terminated_out.iter_mut())
+            .zip(truncated_out.iter_mut())
+            .enumerate()
+            .filter(|(i, _)| on(*i))
+            .map(
+                |(_, (((((env, action), obs), reward), terminated), truncated))| StepItem {
+                    env,
+                    action,
+                    obs,
+                    reward,
+                    terminated,
+                    truncated,
+                },
             )
-                .into_par_iter()
-                .try_for_each(
-                    |((i, env), action, obs, reward, terminated, truncated)| {
-                        if !on(i) {
-                            return Ok(());
-                        }
-                        let r = env.step(action)?;
-                        obs.copy_from_slice(env.observation());
-                        *reward = r.reward;
-                        *terminated = r.terminated;
-                        *truncated = r.truncated;
-                        Ok(())
-                    },
-                )
+            .collect();
+        run_chunks(self.pool.as_ref(), &mut items, |item| {
+            let r = item.env.step(item.action)?;
+            item.obs.copy_from_slice(item.env.observation());
+            *item.reward = r.reward;
+            *item.terminated = r.terminated;
+            *item.truncated = r.truncated;
+            Ok(())
         })
     }
+}
+
+/// One env's share of a batch step: the env, its action row and its output slots.
+struct StepItem<'a> {
+    env: &'a mut Env,
+    action: &'a [f32],
+    obs: &'a mut [f32],
+    reward: &'a mut f64,
+    terminated: &'a mut bool,
+    truncated: &'a mut bool,
+}
+
+/// Runs `work` on every item, split into contiguous chunks, one per thread: the first chunk on the
+/// calling thread, the others on `pool`'s workers (none: all on the calling thread). Every chunk runs to
+/// its first error; the lowest-index error is returned.
+fn run_chunks<T: Send>(
+    pool: Option<&ThreadPool>,
+    items: &mut [T],
+    work: impl Fn(&mut T) -> Result<()> + Sync,
+) -> Result<()> {
+    let run = |chunk: &mut [T]| chunk.iter_mut().try_for_each(&work);
+    let threads = pool.map_or(1, |p| p.current_num_threads() + 1);
+    let Some(pool) = pool.filter(|_| items.len() > 1) else {
+        return run(items);
+    };
+    let size = items.len().div_ceil(threads);
+    let mut chunks = items.chunks_mut(size);
+    let first = chunks.next().unwrap_or_default();
+    let mut results: Vec<(&mut [T], Result<()>)> = chunks.map(|c| (c, Ok(()))).collect();
+    let first_result = pool.in_place_scope(|scope| {
+        for (chunk, result) in &mut results {
+            let run = &run;
+            scope.spawn(move |_| *result = run(chunk));
+        }
+        run(first)
+    });
+    first_result?;
+    results.into_iter().try_for_each(|(_, r)| r)
 }

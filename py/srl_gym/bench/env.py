@@ -8,7 +8,11 @@ capsule contacts on, dt = 2 ms) and Gymnasium's ``Pusher-v5``.
   overhead (binding, observation, reward, info dict).
 - Python ``env.step``: ``gymnasium.make(id, control_mode=m)`` with its default wrappers, ``frame_skip`` 10,
   seeded random actions scaled by 0.1, reset when an episode ends (resets not timed separately).
-- vector env: ``make_vec(..., vectorization_mode="vector_entry_point")``, env-steps/s = N × batch steps/s.
+- single env: ``gymnasium.make(id).unwrapped.step``, zero action, frame_skip 10: the reference of the
+  vector rows, each also given as a ratio to it (measured in the same run).
+- vector env: ``make_vec(..., vectorization_mode="vector_entry_point")``, zero actions, env-steps/s =
+  N × batch steps/s; the wrapper's own overhead is its ``step`` minus its core ``BatchEnv.step``, timed
+  alternately on one batch without time limit, per env-step.
 - memory: RSS growth of the process per env when a 64-env batch is built and reset.
 
 Numbers depend on the machine and its load; run on an idle machine and compare rows of one run.
@@ -83,6 +87,47 @@ def gym_rate(mode: str, min_time: float) -> float:
         return len(actions)
 
     return rate(step, min_time)
+
+
+def single_rate(min_time: float) -> float:
+    """``gymnasium.make(id).unwrapped.step`` with a zero action, reset when an episode ends."""
+    env = gym.make(ENV_ID).unwrapped
+    env.reset(seed=0)
+    action = np.zeros(_core.ACTION_SIZE, np.float32)
+
+    def step() -> int:
+        for _ in range(100):
+            _, _, te, tr, _ = env.step(action)
+            if te or tr:
+                env.reset()
+        return 100
+
+    return rate(step, min_time)
+
+
+def wrapper_overhead(n: int, threads: int, min_time: float) -> float:
+    """The vector wrapper's own time per env-step (s): the median over ``REPEATS`` windows of its
+    ``step`` minus its core ``BatchEnv.step``, both timed in each window on one batch (no time limit,
+    so no autoreset), reset before each window."""
+    venv = gym.make_vec(
+        ENV_ID, num_envs=n, vectorization_mode="vector_entry_point", threads=threads, time_limit=None
+    )
+    core = venv.unwrapped.driver.core
+    actions = np.zeros((n, _core.ACTION_SIZE), np.float32)
+    overheads = []
+    for window in range(REPEATS + 1):
+        times = []
+        for step in (venv.step, core.step):
+            venv.reset(seed=window)
+            steps, t0 = 0, time.perf_counter()
+            while (elapsed := time.perf_counter() - t0) < min_time / 2:
+                for _ in range(10):
+                    step(actions)
+                steps += 10
+            times.append(elapsed / (steps * n))
+        if window:  # the first window warms up
+            overheads.append(times[0] - times[1])
+    return statistics.median(overheads)
 
 
 def vector_rate(n: int, threads: int, min_time: float) -> float:
@@ -225,13 +270,27 @@ def measure(min_time: float) -> dict[str, Any]:
             "steps/s",
             "frame_skip 10, make() wrappers" + (" (goal ≥ 20,000)" if mode == "joint_delta" else ""),
         )
+    single = single_rate(min_time)
+    add("single env (unwrapped) env.step", single, "steps/s", "zero action, frame_skip 10: the reference")
+    goals = {(1, 1): " (goal ≥ 0.9)", (64, 1): " (goal ≥ 1.0)"}
     vec: dict[tuple[int, int], float] = {}
     for n in (1, 8, 64):
         for threads in (1, 2):
             vec[n, threads] = vector_rate(n, threads, min_time)
-            add(f"vector env N={n}, threads={threads}", vec[n, threads], "env-steps/s", "frame_skip 10")
-    add("vector env N=64, 2 threads / 1 thread", vec[64, 2] / vec[64, 1], "×", "goal ≥ 1.8")
-    add("SB3 adapter N=8, threads=2", sb3_rate(8, 2, min_time), "env-steps/s", "VecMonitor included")
+            add(f"vector env N={n}, threads={threads}", vec[n, threads], "env-steps/s", "zero actions")
+            add(
+                f"  N={n}, threads={threads} / single env",
+                vec[n, threads] / single,
+                "×",
+                goals.get((n, threads), ""),
+            )
+    for n in (8, 64):
+        add(f"vector env N={n}, 2 threads / 1 thread", vec[n, 2] / vec[n, 1], "×", "goal ≥ 1.9")
+    overhead = wrapper_overhead(64, 1, min_time)
+    add("vector wrapper overhead, N=64, 1 thread", 1e6 * overhead, "µs/env-step", "goal ≤ 2")
+    sb3 = sb3_rate(8, 2, min_time)
+    add("SB3 adapter N=8, threads=2", sb3, "env-steps/s", "VecMonitor included")
+    add("  SB3 N=8, threads=2 / single env", None if sb3 is None else sb3 / single, "×", "goal ≥ 1.8")
     mem = memory_per_env(64)
     add("memory per env (RSS growth, N=64)", None if mem is None else mem / 1024, "KiB", "")
     mj, note = mujoco_rate(min_time)

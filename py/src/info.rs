@@ -7,8 +7,8 @@
 //! The sentinels compare equal to themselves (no NaN): Gymnasium's env checker compares infos with `==`.
 
 use env_core::env::{RewardTerms, StepInfo};
-use numpy::ndarray::{Array1, Array2, Array3};
-use numpy::{IntoPyArray, PyArray1};
+use numpy::ndarray::Array2;
+use numpy::{Element, IntoPyArray, PyArray1, PyArrayMethods};
 use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -220,6 +220,8 @@ pub fn info_columns<'py>(
     let n = infos.len();
     let keys = keys(py);
     let d = PyDict::new(py);
+    // `from_slice` copies into NumPy's own memory: cheaper than wrapping a Rust allocation.
+    let all_true = vec![true; n];
     let set =
         |d: &Bound<'py, PyDict>, key: &Py<PyString>, value: Bound<'py, PyAny>| -> PyResult<()> {
             d.set_item(key.bind(py), value)?;
@@ -229,33 +231,15 @@ pub fn info_columns<'py>(
                     .iter()
                     .find(|(k, _)| k.is(key))
                     .ok_or_else(|| PyKeyError::new_err(key.clone_ref(py)))?;
-                d.set_item(
-                    mask_key.bind(py),
-                    Array1::from_elem(n, true).into_pyarray(py),
-                )?;
+                d.set_item(mask_key.bind(py), PyArray1::from_slice(py, &all_true))?;
             }
             Ok(())
         };
     for (field, key) in INFO_FIELDS.iter().zip(&keys.fields) {
         let value = match field.read {
-            Read::Int(f) => infos
-                .iter()
-                .map(f)
-                .collect::<Array1<_>>()
-                .into_pyarray(py)
-                .into_any(),
-            Read::Bool(f) => infos
-                .iter()
-                .map(f)
-                .collect::<Array1<_>>()
-                .into_pyarray(py)
-                .into_any(),
-            Read::Float(f) => infos
-                .iter()
-                .map(f)
-                .collect::<Array1<_>>()
-                .into_pyarray(py)
-                .into_any(),
+            Read::Int(f) => column(py, infos.iter().map(f)),
+            Read::Bool(f) => column(py, infos.iter().map(f)),
+            Read::Float(f) => column(py, infos.iter().map(f)),
             Read::Str(f) => {
                 // The values repeat (stage names, "" while nothing failed): one str object per value.
                 let mut made: Vec<(&str, Py<PyAny>)> = Vec::new();
@@ -274,17 +258,19 @@ pub fn info_columns<'py>(
                 PyArray1::from_vec(py, strings).into_any()
             }
             Read::Forces(f) => {
-                let all: Vec<_> = infos.iter().map(f).collect();
-                Array3::from_shape_fn((n, 4, 3), |(i, h, k)| all[i][h][k])
-                    .into_pyarray(py)
+                let flat: Vec<f64> = infos
+                    .iter()
+                    .flat_map(|i| f(i).into_iter().flatten())
+                    .collect();
+                PyArray1::from_slice(py, &flat)
+                    .reshape([n, 4, 3])?
                     .into_any()
             }
             Read::Terms(f) => {
                 let all: Vec<_> = infos.iter().map(f).collect();
                 let terms = PyDict::new(py);
                 for (t, term_key) in keys.terms.iter().enumerate() {
-                    let column = all.iter().map(|v| v[t]).collect::<Array1<_>>();
-                    set(&terms, term_key, column.into_pyarray(py).into_any())?;
+                    set(&terms, term_key, column(py, all.iter().map(|v| v[t])))?;
                 }
                 terms.into_any()
             }
@@ -292,6 +278,11 @@ pub fn info_columns<'py>(
         set(&d, key, value)?;
     }
     Ok(d)
+}
+
+/// An `(N,)` array of `values`.
+fn column<'py, T: Element>(py: Python<'py>, values: impl Iterator<Item = T>) -> Bound<'py, PyAny> {
+    PyArray1::from_slice(py, &values.collect::<Vec<T>>()).into_any()
 }
 
 /// `((name, dtype, shape, doc), ...)` of [`INFO_FIELDS`], the module attribute `INFO_FIELDS`.

@@ -40,7 +40,8 @@ class SrlVecEnv(VecEnv):
     Args:
         env_id: a registered SRL Gym id, e.g. ``"srl_gym/Assembly-v0"``.
         n_envs: number of environments.
-        threads: rayon worker threads (default: one per env, at most the CPU count).
+        threads: threads that step the batch, the calling one included (default: one per env, at most
+            the CPU count).
         max_episode_steps: truncation after this many steps (default: no step limit).
         time_limit: truncation after this many seconds of simulated time (default: the id's, as
             ``gymnasium.make``; ``None``: none); the first limit reached truncates.

@@ -1,5 +1,6 @@
-"""Vector envs over the batched Rust env (``srl_gym._core.BatchEnv``): N envs stepped in parallel on a
-rayon pool with the GIL released, one Python call per batch step, into preallocated NumPy buffers.
+"""Vector envs over the batched Rust env (``srl_gym._core.BatchEnv``): N envs stepped in parallel by the
+calling thread and a rayon pool with the GIL released, one Python call per batch step, into preallocated
+NumPy buffers.
 
 :class:`SrlVectorEnv` is a :class:`gymnasium.vector.VectorEnv`, the ``vector_entry_point`` of every id::
 
@@ -255,7 +256,8 @@ class SrlVectorEnv(VectorEnv):
 
     Args:
         num_envs: number of environments.
-        threads: rayon worker threads (default: one per env, at most the CPU count).
+        threads: threads that step the batch, the calling one included (default: one per env, at most
+            the CPU count).
         max_episode_steps: truncation inside the batch after this many steps (default: no step limit).
         time_limit: truncation after this many seconds of simulated time (default: the id's; ``None``:
             none); as in ``gymnasium.make``'s stack, the first limit reached truncates.
@@ -361,7 +363,8 @@ class SrlVectorEnv(VectorEnv):
             infos = self.driver.vector_infos()
             infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
             infos["final_info"], infos["_final_info"] = final_info, done.copy()
-        self._autoreset = done.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else self._autoreset
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            self._autoreset = done  # a new array, not a buffer of the core
         if self.copy:
             return obs.copy(), rewards.copy(), terminated.copy(), truncated.copy(), infos
         return obs, rewards, terminated, truncated, infos

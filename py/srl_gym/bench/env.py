@@ -11,8 +11,8 @@ capsule contacts on, dt = 2 ms) and Gymnasium's ``Pusher-v5``.
 - single env: ``gymnasium.make(id).unwrapped.step``, zero action, frame_skip 10: the reference of the
   vector rows, each also given as a ratio to it (measured in the same run).
 - vector env: ``make_vec(..., vectorization_mode="vector_entry_point")``, zero actions, env-steps/s =
-  N × batch steps/s; the wrapper's own overhead is its ``step`` minus its core ``BatchEnv.step``, timed
-  alternately on one batch without time limit, per env-step.
+  N × batch steps/s; the wrapper's own overhead is the time in its ``step`` outside the core
+  ``BatchEnv.step`` (autoresets included), per env-step.
 - memory: RSS growth of the process per env when a 64-env batch is built and reset.
 
 Numbers depend on the machine and its load; run on an idle machine and compare rows of one run.
@@ -105,28 +105,40 @@ def single_rate(min_time: float) -> float:
     return rate(step, min_time)
 
 
+class _TimedCore:
+    """A ``BatchEnv`` whose ``step`` adds its duration to ``seconds`` (everything else delegated)."""
+
+    def __init__(self, core: Any) -> None:
+        self.core, self.seconds = core, 0.0
+
+    def step(self, *args: Any) -> Any:
+        t0 = time.perf_counter()
+        out = self.core.step(*args)
+        self.seconds += time.perf_counter() - t0
+        return out
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.core, name)
+
+
 def wrapper_overhead(n: int, threads: int, min_time: float) -> float:
-    """The vector wrapper's own time per env-step (s): the median over ``REPEATS`` windows of its
-    ``step`` minus its core ``BatchEnv.step``, both timed in each window on one batch (no time limit,
-    so no autoreset), reset before each window."""
-    venv = gym.make_vec(
-        ENV_ID, num_envs=n, vectorization_mode="vector_entry_point", threads=threads, time_limit=None
-    )
-    core = venv.unwrapped.driver.core
+    """The vector wrapper's own time per env-step (s): the median over ``REPEATS`` windows of the time
+    in its ``step`` outside the core ``BatchEnv.step`` (timed inside each call, so the physics' noise
+    does not enter), autoresets included."""
+    venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point", threads=threads)
+    driver = venv.unwrapped.driver
+    driver.core = timed = _TimedCore(driver.core)
+    venv.reset(seed=0)
     actions = np.zeros((n, _core.ACTION_SIZE), np.float32)
+    venv.step(actions)  # warm-up
     overheads = []
-    for window in range(REPEATS + 1):
-        times = []
-        for step in (venv.step, core.step):
-            venv.reset(seed=window)
-            steps, t0 = 0, time.perf_counter()
-            while (elapsed := time.perf_counter() - t0) < min_time / 2:
-                for _ in range(10):
-                    step(actions)
-                steps += 10
-            times.append(elapsed / (steps * n))
-        if window:  # the first window warms up
-            overheads.append(times[0] - times[1])
+    for _ in range(REPEATS):
+        steps, timed.seconds, t0 = 0, 0.0, time.perf_counter()
+        while (elapsed := time.perf_counter() - t0) < min_time:
+            for _ in range(10):
+                venv.step(actions)
+            steps += 10
+        overheads.append((elapsed - timed.seconds) / (steps * n))
     return statistics.median(overheads)
 
 

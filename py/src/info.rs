@@ -7,8 +7,7 @@
 //! The sentinels compare equal to themselves (no NaN): Gymnasium's env checker compares infos with `==`.
 
 use env_core::env::{RewardTerms, StepInfo};
-use numpy::ndarray::Array2;
-use numpy::{Element, IntoPyArray, PyArray1, PyArrayMethods};
+use numpy::{Element, PyArray1, PyArrayMethods};
 use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -200,8 +199,8 @@ pub fn info_dict<'py>(py: Python<'py>, info: &StepInfo) -> PyResult<Bound<'py, P
             Read::Str(f) => d.set_item(key, f(info))?,
             Read::Forces(f) => {
                 let forces = f(info);
-                let array = Array2::from_shape_fn((4, 3), |(h, k)| forces[h][k]);
-                d.set_item(key, array.into_pyarray(py))?
+                let array = PyArray1::from_slice(py, forces.as_flattened()).reshape([4, 3])?;
+                d.set_item(key, array)?
             }
             Read::Terms(f) => d.set_item(key, terms_dict(py, f(info))?)?,
         }

@@ -15,9 +15,8 @@ from srl_gym import _core
 N = 64
 WINDOWS = 7
 WINDOW_S = 0.15
-#: Per env-step, the batch may take at most this many times a single env's step: it takes 1.05-1.15 times
-#: as long on a 2-core machine (the cache misses of 64 envs), 1.5 times when the batch step handed off to
-#: a pool and built its info masks in Python; generous, so that load on the machine does not fail it.
+#: Per env-step, the batch may take at most this many times a single env's step. It takes 1.05-1.15 times
+#: as long on a 2-core machine; the limit is generous so that load on the machine does not fail it.
 MAX_TIME_RATIO = 1.4
 
 

@@ -78,6 +78,11 @@ struct Coverage {
 }
 
 #[track_caller]
+/// The decoded gripper target of arm `a` is the one expected for its (commanded, expected) pair.
+fn assert_gripper(case: usize, a: usize, got: f64, (_, expected): (f64, f64)) {
+    assert_close(&format!("case {case} gripper {a}"), got, expected, 1.0);
+}
+
 /// Every outcome the property covers happened often enough to count as tested.
 fn assert_each_seen(coverage: &Coverage, outcomes: &[(&str, usize)]) {
     for (name, n) in outcomes {
@@ -193,12 +198,7 @@ fn joint_delta_round_trip_reaches_or_limits_the_target() {
                 let what = format!("case {case} arm {a} joint {j} (target {})", targets[a][j]);
                 assert_close(&what, got[a][j], expected[a][j], config.max_joint_delta);
             }
-            assert_close(
-                &format!("case {case} gripper {a}"),
-                got_gripper[a],
-                grippers[a].1,
-                1.0,
-            );
+            assert_gripper(case, a, got_gripper[a], grippers[a]);
         }
     }
     assert_each_seen(
@@ -284,12 +284,7 @@ fn joint_position_round_trip_reaches_or_limits_the_target() {
                 );
                 assert_close(&what, got[a][j], expected[a][j], scale);
             }
-            assert_close(
-                &format!("case {case} gripper {a}"),
-                got_gripper[a],
-                grippers[a].1,
-                1.0,
-            );
+            assert_gripper(case, a, got_gripper[a], grippers[a]);
         }
     }
     assert_each_seen(

@@ -222,8 +222,8 @@ impl ActionCodec {
 
 /// Sets gripper targets and joint targets / torques from a (validated: [`ACTION_SIZE`] finite
 /// channels) action, and starts the step's joint-target ramp from the previous targets.
-pub fn apply_action(world: &World, state: &mut SimState, config: &EnvConfig, action: &[f32]) {
-    let codec = ActionCodec::new(&world.model.arm, config);
+pub fn apply_action(world: &World, state: &mut SimState, action: &[f32]) {
+    let codec = &world.model.codec;
     state.joint_target_prev = state.joint_target;
     state.substep = 0;
     for a in 0..2 {

@@ -171,7 +171,7 @@ impl Env {
         let state = running_state(&mut self.state)?;
         let (config, world) = (&self.config, &mut self.world);
         // 2. Commands from the clipped action.
-        action::apply_action(world, state, config, action);
+        action::apply_action(world, state, action);
         // 3. Physics, with the worker's script and the stage machine at physics rate.
         let frames = simulate_frames(world, state, config);
         // 4. Contacts (unless diverged) and the worker's geoms, on the final state.

@@ -9,6 +9,7 @@ use crate::model::ArmModel;
 use crate::scene::avatar::AvatarModel;
 use crate::scene::collision_world::{build_collision_world, SceneGeoms};
 
+use super::action::ActionCodec;
 use super::config::EnvConfig;
 
 /// The constant scene: models of both arms (Gen3), the worker, the collision world, the arms' step
@@ -27,6 +28,8 @@ pub struct SceneModel {
     pub step_params: StepParams,
     /// Gains of both arms' cascade PID (joint control modes).
     pub pid_gains: CascadePidGains,
+    /// How actions decode into commands under the configuration's control mode and limits.
+    pub codec: ActionCodec,
 }
 
 impl SceneModel {
@@ -43,6 +46,7 @@ impl SceneModel {
             damping: config.joint_damping,
             torque_limit: config.torque_limit,
         };
+        let codec = ActionCodec::new(&arm, config);
         Ok(Self {
             arm,
             avatar,
@@ -50,6 +54,7 @@ impl SceneModel {
             geoms,
             step_params,
             pid_gains: CascadePidGains::gen3_500hz(),
+            codec,
         })
     }
 }

@@ -9,6 +9,7 @@
 
 use std::f64::consts::PI;
 
+use env_core::control::differential_ik::{displaced, limit_lead, ArmFrames};
 use env_core::env::action::{
     arm_channels, arm_channels_mut, wrap_angle, ActionCodec, JointCommand, ACTION_SIZE,
     CHANNELS_PER_ARM, GRIPPER_CHANNEL,
@@ -115,7 +116,7 @@ fn round_trip_targets(
                 codec.encode_joint_delta(&targets[a], &states[a].joint_target, ch)
             }
             ControlMode::JointPosition => codec.encode_joint_position(&targets[a], ch),
-            ControlMode::Torque => unreachable!("a joint mode"),
+            ControlMode::Torque | ControlMode::EeDelta => unreachable!("a joint mode"),
         }
         ch[GRIPPER_CHANNEL] = ActionCodec::encode_gripper(grippers[a]);
     }
@@ -355,16 +356,19 @@ fn env_step_applies_the_decoder() {
         ControlMode::JointDelta,
         ControlMode::JointPosition,
         ControlMode::Torque,
+        ControlMode::EeDelta,
     ] {
         let mut config = EnvConfig::for_task(TaskVariant::Assembly);
         config.control_mode = mode;
         let mut env = Env::new(config.clone()).unwrap();
         env.reset(5, ResetOptions::default()).unwrap();
         let codec = ActionCodec::new(&env.world().model.arm, &config);
+        let arm_model = env.world().model.arm.clone();
         for step in 0..10 {
             let action: [f32; ACTION_SIZE] =
                 std::array::from_fn(|_| rng.random_range(-1.2f32..=1.2));
             let before = env.state().unwrap().clone();
+            let world_from_base = env.world().data.world_from_base;
             env.step(&action).unwrap();
             let after = env.state().unwrap();
             for a in 0..2 {
@@ -384,6 +388,27 @@ fn env_step_applies_the_decoder() {
                     JointCommand::Torque(t) => {
                         assert_eq!(after.torque_command[a], t, "{what}");
                         assert_eq!(after.joint_target[a], before.joint_target[a], "{what}");
+                    }
+                    JointCommand::TcpDelta {
+                        translation,
+                        rotation,
+                        swivel,
+                    } => {
+                        // The goal: the targets' TCP displaced (world axes into base axes), then
+                        // kept within the lead of the measured TCP (docs/action.md#ee_delta).
+                        let start = ArmFrames::new(&arm_model, &before.joint_target[a]).tool;
+                        let to_base = world_from_base[a].rotation.inverse();
+                        let wanted =
+                            displaced(&start, &(to_base * translation), &(to_base * rotation));
+                        let measured = ArmFrames::new(&arm_model, &before.arms[a].q).tool;
+                        let [t, r] = config.max_ee_delta;
+                        let goal = limit_lead(&wanted, &measured, 3.0 * t, 3.0 * r);
+                        let got = after.ee_goal.expect("ee_delta writes its goals")[a];
+                        assert_eq!(got.start, start, "{what}");
+                        assert_eq!(got.goal, goal, "{what}");
+                        let period = config.dt * config.frame_skip as f64;
+                        assert_eq!(got.swivel_rate, swivel / period, "{what}");
+                        assert_eq!(after.torque_command[a], before.torque_command[a], "{what}");
                     }
                 }
             }

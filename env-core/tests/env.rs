@@ -717,6 +717,7 @@ fn each_control_mode_runs_and_drives_the_arms() {
                     s.joint_target[0][1]
                 );
             }
+            ControlMode::EeDelta => unreachable!("not in this list: tests/ee_delta.rs tests it"),
         }
         finals.push(bits(env.observation()));
     }

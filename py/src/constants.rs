@@ -17,10 +17,11 @@ pub const TASK_VARIANTS: [TaskVariant; 4] = [
 ];
 
 /// Every control mode, in the order of `CONTROL_MODES`.
-pub const CONTROL_MODES: [ControlMode; 3] = [
+pub const CONTROL_MODES: [ControlMode; 4] = [
     ControlMode::Torque,
     ControlMode::JointDelta,
     ControlMode::JointPosition,
+    ControlMode::EeDelta,
 ];
 
 /// Adds the constants to the module.

@@ -5,6 +5,7 @@
 //! [`CascadePidState`], allocation-free, one call per physics step.
 
 mod cascade_pid;
+pub mod differential_ik;
 
 pub(crate) use cascade_pid::cascade_pid_unchecked;
 pub use cascade_pid::{cascade_pid, CascadePidGains, CascadePidState};

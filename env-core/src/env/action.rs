@@ -6,7 +6,11 @@
 //! - `joint_delta`: a change of the joint target, channel × `max_joint_delta`;
 //! - `joint_position`: an absolute target, affine on the joint range (continuous joints: ±π, taken
 //!   nearest to the joint's current position);
-//! - `torque`: a joint torque, channel × the torque limit.
+//! - `torque`: a joint torque, channel × the torque limit;
+//! - `ee_delta`: task space: channels 0–2 a TCP translation × `max_ee_delta[0]`, 3–5 a rotation
+//!   vector × `max_ee_delta[1]` (both world axes), 6 an elbow swivel × `max_ee_swivel`, applied to the
+//!   TCP pose of the current joint targets; differential IK turns the goal into joint targets at
+//!   physics rate (`control/differential_ik.rs`, `world.rs`).
 //!
 //! In both joint modes the target moves at most the joint's velocity limit × the control period per
 //! step (Kinova's controller does the same), and in `joint_delta` mode it stays in the joint range.
@@ -19,9 +23,12 @@
 
 use std::f64::consts::PI;
 
+use nalgebra::Vector3;
+
 use super::config::{ControlMode, EnvConfig};
-use super::state::SimState;
+use super::state::{EeGoal, SimState};
 use super::world::World;
+use crate::control::differential_ik::{displaced, limit_lead, ArmFrames};
 use crate::model::{ArmModel, NQ};
 
 /// Channels per arm: 7 joints + 1 gripper.
@@ -32,6 +39,14 @@ pub const GRIPPER_CHANNEL: usize = NQ;
 
 /// Number of action channels: per arm 7 joints + 1 gripper.
 pub const ACTION_SIZE: usize = 2 * CHANNELS_PER_ARM;
+
+/// `ee_delta` mode: index of the elbow swivel channel (0–2 translation, 3–5 rotation).
+pub const SWIVEL_CHANNEL: usize = 6;
+
+/// `ee_delta` mode: the step's TCP goal stays within this many maximum steps of the measured TCP pose
+/// (position within this × `max_ee_delta[0]`, orientation within this × `max_ee_delta[1]`): an
+/// obstructed arm does not wind up a goal far ahead of it.
+pub const EE_LEAD_STEPS: f64 = 3.0;
 
 pub use crate::math::wrap_angle;
 
@@ -52,6 +67,16 @@ pub enum JointCommand {
     Target([f64; NQ]),
     /// Joint torques (`torque`; N·m).
     Torque([f64; NQ]),
+    /// A TCP displacement for this step (`ee_delta`): world axes, applied to the TCP pose of the
+    /// current joint targets.
+    TcpDelta {
+        /// Translation (m).
+        translation: Vector3<f64>,
+        /// Rotation vector (rad), about the TCP.
+        rotation: Vector3<f64>,
+        /// Elbow swivel (rad, `differential_ik::swivel_direction`'s sign).
+        swivel: f64,
+    },
 }
 
 /// What one arm's 8 channels command.
@@ -74,6 +99,12 @@ pub struct ActionCodec {
     lower: [f64; NQ],
     upper: [f64; NQ],
     torque_limit: [f64; NQ],
+    /// `ee_delta`: largest translation (m) and rotation (rad) per step and channel.
+    max_ee_delta: [f64; 2],
+    /// `ee_delta`: largest elbow swivel per step (rad).
+    max_ee_swivel: f64,
+    /// The control period `dt · frame_skip` (s).
+    control_dt: f64,
 }
 
 /// A channel clipped to [−1, 1].
@@ -92,7 +123,25 @@ impl ActionCodec {
             lower: arm.lower,
             upper: arm.upper,
             torque_limit: config.torque_limit,
+            max_ee_delta: config.max_ee_delta,
+            max_ee_swivel: config.max_ee_swivel,
+            control_dt,
         }
+    }
+
+    /// `ee_delta` mode: largest translation (m) and rotation (rad) per step and channel.
+    pub fn max_ee_delta(&self) -> [f64; 2] {
+        self.max_ee_delta
+    }
+
+    /// `ee_delta` mode: largest elbow swivel per step (rad).
+    pub fn max_ee_swivel(&self) -> f64 {
+        self.max_ee_swivel
+    }
+
+    /// The control period `dt · frame_skip` (s).
+    pub fn control_dt(&self) -> f64 {
+        self.control_dt
     }
 
     /// The control mode the joint channels are read in.
@@ -130,6 +179,7 @@ impl ActionCodec {
             ControlMode::JointPosition => {
                 JointCommand::Target(self.decode_joint_position(channels, q, joint_target))
             }
+            ControlMode::EeDelta => self.decode_ee_delta(channels),
         };
         ArmCommand {
             joints,
@@ -206,6 +256,39 @@ impl ActionCodec {
         }
     }
 
+    /// `ee_delta` mode: the TCP displacement (world axes) and swivel of channels 0–6, each channel
+    /// × its maximum.
+    pub fn decode_ee_delta(&self, channels: &[f32]) -> JointCommand {
+        let [t, r] = self.max_ee_delta;
+        JointCommand::TcpDelta {
+            translation: Vector3::from_fn(|k, _| clip(channels[k]) * t),
+            rotation: Vector3::from_fn(|k, _| clip(channels[3 + k]) * r),
+            swivel: clip(channels[SWIVEL_CHANNEL]) * self.max_ee_swivel,
+        }
+    }
+
+    /// `ee_delta` mode: channels 0–6 (into `out[..7]`) commanding the TCP displacement
+    /// `translation` (m) and `rotation` (rotation vector, rad), both world axes, and the elbow swivel
+    /// `swivel` (rad). A vector longer than one step reaches is scaled down whole (its direction
+    /// kept, unlike the decoder's per-channel clip); the swivel is clipped.
+    pub fn encode_ee_delta(
+        &self,
+        translation: &Vector3<f64>,
+        rotation: &Vector3<f64>,
+        swivel: f64,
+        out: &mut [f32],
+    ) {
+        let [t, r] = self.max_ee_delta;
+        for (offset, v, max) in [(0, translation, t), (3, rotation, r)] {
+            let u = v / max;
+            let u = if u.amax() > 1.0 { u / u.amax() } else { u };
+            for k in 0..3 {
+                out[offset + k] = u[k] as f32;
+            }
+        }
+        out[SWIVEL_CHANNEL] = (swivel / self.max_ee_swivel).clamp(-1.0, 1.0) as f32;
+    }
+
     /// `torque` mode: the joint torques, channel × torque limit.
     pub fn decode_torque(&self, channels: &[f32]) -> [f64; NQ] {
         std::array::from_fn(|j| clip(channels[j]) * self.torque_limit[j])
@@ -220,8 +303,8 @@ impl ActionCodec {
     }
 }
 
-/// Sets gripper targets and joint targets / torques from a (validated: [`ACTION_SIZE`] finite
-/// channels) action, and starts the step's joint-target ramp from the previous targets.
+/// Sets gripper targets and joint targets / torques / TCP goals from a (validated: [`ACTION_SIZE`]
+/// finite channels) action, and starts the step's joint-target ramp from the previous targets.
 pub fn apply_action(world: &World, state: &mut SimState, action: &[f32]) {
     let codec = &world.model.codec;
     state.joint_target_prev = state.joint_target;
@@ -236,6 +319,42 @@ pub fn apply_action(world: &World, state: &mut SimState, action: &[f32]) {
         match command.joints {
             JointCommand::Target(t) => state.joint_target[a] = t,
             JointCommand::Torque(t) => state.torque_command[a] = t,
+            JointCommand::TcpDelta {
+                translation,
+                rotation,
+                swivel,
+            } => {
+                let goal = ee_goal(world, state, a, &translation, &rotation, swivel);
+                state.ee_goal.get_or_insert([goal; 2])[a] = goal;
+            }
         }
+    }
+}
+
+/// `ee_delta` mode: arm `a`'s goal for this step, the TCP pose of its joint targets displaced by
+/// `translation` / `rotation` (world axes), kept within [`EE_LEAD_STEPS`] steps of the measured TCP.
+fn ee_goal(
+    world: &World,
+    state: &SimState,
+    a: usize,
+    translation: &Vector3<f64>,
+    rotation: &Vector3<f64>,
+    swivel: f64,
+) -> EeGoal {
+    let codec = &world.model.codec;
+    let start = ArmFrames::new(&world.model.arm, &state.joint_target[a]).tool;
+    let base_from_world = world.data.world_from_base[a].rotation.inverse();
+    let goal = displaced(
+        &start,
+        &(base_from_world * translation),
+        &(base_from_world * rotation),
+    );
+    let measured = ArmFrames::new(&world.model.arm, &state.arms[a].q).tool;
+    let [t, r] = codec.max_ee_delta();
+    let goal = limit_lead(&goal, &measured, EE_LEAD_STEPS * t, EE_LEAD_STEPS * r);
+    EeGoal {
+        start,
+        goal,
+        swivel_rate: swivel / codec.control_dt(),
     }
 }

@@ -19,11 +19,15 @@ pub enum ControlMode {
     JointDelta,
     /// Channel maps affinely onto the joint range (continuous joints: ±π) as an absolute target.
     JointPosition,
+    /// Task space: per arm a TCP displacement (translation, rotation vector; world axes) ×
+    /// `max_ee_delta` and an elbow swivel × `max_ee_swivel` per step, turned into joint targets by
+    /// differential IK at physics rate; the cascade PID tracks them.
+    EeDelta,
 }
 
 impl ControlMode {
     /// Allowed names.
-    pub const NAMES: &'static str = "\"torque\", \"joint_delta\", \"joint_position\"";
+    pub const NAMES: &'static str = "\"torque\", \"joint_delta\", \"joint_position\", \"ee_delta\"";
 
     /// Parses a control mode name.
     pub fn parse(s: &str) -> Result<Self> {
@@ -31,6 +35,7 @@ impl ControlMode {
             "torque" => Ok(Self::Torque),
             "joint_delta" => Ok(Self::JointDelta),
             "joint_position" => Ok(Self::JointPosition),
+            "ee_delta" => Ok(Self::EeDelta),
             _ => Err(Error::InvalidOption {
                 name: "control_mode".into(),
                 value: format!("{s:?}"),
@@ -44,6 +49,7 @@ impl ControlMode {
             Self::Torque => "torque",
             Self::JointDelta => "joint_delta",
             Self::JointPosition => "joint_position",
+            Self::EeDelta => "ee_delta",
         }
     }
 }
@@ -154,6 +160,26 @@ pub struct EnvConfig {
     pub tube: TubeModel,
     /// Grasp parameters.
     pub grasp: GraspModel,
+    /// Largest TCP displacement per step in `ee_delta` mode, `[translation (m), rotation (rad)]`,
+    /// per channel (each of the 3 + 3 channels × its maximum).
+    #[serde(default = "default_max_ee_delta")]
+    pub max_ee_delta: [f64; 2],
+    /// Largest elbow swivel per step in `ee_delta` mode (rad; channel 6 × this).
+    #[serde(default = "default_max_ee_swivel")]
+    pub max_ee_swivel: f64,
+}
+
+/// Default of [`EnvConfig::max_ee_delta`] (measured on the expert, docs/action.md#ee_delta).
+pub const DEFAULT_MAX_EE_DELTA: [f64; 2] = [0.02, 0.06];
+/// Default of [`EnvConfig::max_ee_swivel`] (rad per step).
+pub const DEFAULT_MAX_EE_SWIVEL: f64 = 0.04;
+
+fn default_max_ee_delta() -> [f64; 2] {
+    DEFAULT_MAX_EE_DELTA
+}
+
+fn default_max_ee_swivel() -> f64 {
+    DEFAULT_MAX_EE_SWIVEL
 }
 
 impl EnvConfig {
@@ -178,6 +204,8 @@ impl EnvConfig {
             reward: RewardWeights::default(),
             tube: TubeModel::default(),
             grasp: GraspModel::default(),
+            max_ee_delta: DEFAULT_MAX_EE_DELTA,
+            max_ee_swivel: DEFAULT_MAX_EE_SWIVEL,
         }
     }
 
@@ -211,6 +239,28 @@ impl EnvConfig {
                 "max_joint_delta",
                 self.max_joint_delta.to_string(),
                 "(0, 0.5] rad",
+            );
+        }
+        if !self
+            .max_ee_delta
+            .iter()
+            .zip([1.0, 1.0])
+            .all(|(x, max)| x.is_finite() && *x > 0.0 && *x <= max)
+        {
+            return bad(
+                "max_ee_delta",
+                format!("{:?}", self.max_ee_delta),
+                "(translation_m, rotation_rad), each finite, in (0, 1]",
+            );
+        }
+        if !(self.max_ee_swivel.is_finite()
+            && self.max_ee_swivel > 0.0
+            && self.max_ee_swivel <= 1.0)
+        {
+            return bad(
+                "max_ee_swivel",
+                self.max_ee_swivel.to_string(),
+                "(0, 1] rad",
             );
         }
         for (name, v) in [

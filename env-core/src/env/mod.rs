@@ -45,7 +45,7 @@ pub use info::{StepInfo, StepResult};
 pub use model::SceneModel;
 pub use observation::{ObservationLayout, SubGoals};
 pub use reward::RewardTerms;
-pub use state::{EpisodeStatus, Metrics, SimState};
+pub use state::{EeGoal, EpisodeStatus, Metrics, SimState};
 pub use tracing::{sub_goals, tracking_error_yz};
 pub use world::World;
 

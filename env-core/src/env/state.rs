@@ -1,7 +1,7 @@
 //! Everything that changes during an episode ([`SimState`]: what `get_state`/`set_state` serialise),
 //! with the episode's outcome flags and running measures.
 
-use nalgebra::Point3;
+use nalgebra::{Isometry3, Point3};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -158,6 +158,22 @@ pub struct SimState {
     pub prev_potential: Option<f64>,
     /// Whether the tube has been lifted off the floor in this episode.
     pub lifted: bool,
+    /// `ee_delta` mode: each arm's TCP goal of the current env step (`None` before the first step,
+    /// and in the other modes, where it is not written to the state JSON).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ee_goal: Option<[EeGoal; 2]>,
+}
+
+/// One arm's task-space goal of an env step in `ee_delta` mode (arm base frame): within the step the
+/// desired TCP pose moves from `start` to `goal` as the joint modes' targets ramp.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EeGoal {
+    /// The TCP pose of the joint targets when the step began (the reference pose).
+    pub start: Isometry3<f64>,
+    /// The commanded TCP pose at the end of the step (after the lead limit).
+    pub goal: Isometry3<f64>,
+    /// Commanded elbow swivel rate (rad/s) over the step.
+    pub swivel_rate: f64,
 }
 
 impl SimState {

@@ -6,6 +6,7 @@ use nalgebra::{Point3, Vector3};
 
 use crate::collision::{min_distance, PairFilter};
 use crate::control::cascade_pid_unchecked;
+use crate::control::differential_ik::{differential_ik_step, interpolate};
 use crate::dynamics::{forward_kinematics, rnea, step_arm, ArmData, BaseMotion};
 use crate::model::NQ;
 use crate::scene::avatar::{avatar_geom_poses, servo_step_frames, AvatarData, GRAVITY};
@@ -277,7 +278,10 @@ fn arm_control_torque(
             &model.arm, arm_data, &joints.q, &joints.qd, &[0.0; NQ], base,
         )
     });
-    let (target, rate) = ramped_target(state, config, arm);
+    let (target, rate) = match (config.control_mode, state.ee_goal) {
+        (ControlMode::EeDelta, Some(goals)) => ee_target(model, state, config, arm, &goals[arm]),
+        _ => ramped_target(state, config, arm),
+    };
     let mut tau = [0.0; NQ];
     // The simulator's own fixed-size, finite buffers: no entry checks each physics step.
     cascade_pid_unchecked(
@@ -311,6 +315,37 @@ fn ramped_target(state: &SimState, config: &EnvConfig, arm: usize) -> ([f64; NQ]
         };
     }
     (target, rate)
+}
+
+/// `ee_delta` mode: one differential-IK step of arm `arm`'s joint targets toward the desired TCP pose
+/// of this physics step (ramping from the goal's start to its end over the env step), stored as the
+/// new `joint_target`; returns it and its rate (the velocity feed-forward).
+fn ee_target(
+    model: &SceneModel,
+    state: &mut SimState,
+    config: &EnvConfig,
+    arm: usize,
+    goal: &super::state::EeGoal,
+) -> ([f64; NQ], [f64; NQ]) {
+    let alpha = ((state.substep + 1) as f64 / config.frame_skip as f64).min(1.0);
+    let desired = interpolate(&goal.start, &goal.goal, alpha);
+    let max_step: [f64; NQ] = std::array::from_fn(|j| model.arm.velocity_limit[j] * config.dt);
+    let from = state.joint_target[arm];
+    let swivel_rate = if state.substep < config.frame_skip {
+        goal.swivel_rate
+    } else {
+        0.0
+    };
+    let to = differential_ik_step(
+        &model.arm,
+        &from,
+        &desired,
+        swivel_rate,
+        config.dt,
+        &max_step,
+    );
+    state.joint_target[arm] = to;
+    (to, std::array::from_fn(|j| (to[j] - from[j]) / config.dt))
 }
 
 /// Applies the reaction of the arm's grasp, `−force_on_tube` (world), at its tool centre point.

@@ -6,6 +6,7 @@
 use nalgebra::Vector3;
 
 use crate::control::cascade_pid;
+use crate::control::differential_ik::{pose_error, swivel_of, ArmFrames};
 use crate::dynamics::{rnea, BaseMotion};
 use crate::env::action::{arm_channels_mut, ActionCodec, GRIPPER_CHANNEL};
 use crate::env::config::ControlMode;
@@ -30,6 +31,7 @@ impl Expert {
                 ControlMode::JointPosition => {
                     self.codec.encode_joint_position(&self.targets[a], ch);
                 }
+                ControlMode::EeDelta => self.encode_ee_delta(o, a, ch),
                 ControlMode::Torque => {
                     let q = unwrap_to(&self.targets[a], &o.q[a], |j| self.scene.arm.is_limited(j));
                     let r = self.scene.world_from_base(a).rotation.inverse();
@@ -62,5 +64,21 @@ impl Expert {
                 }
             }
         }
+    }
+
+    /// `ee_delta` mode: channels 0–6 of arm `a` that move the TCP of the observed joint targets to the
+    /// TCP of the expert's targets, with the elbow swivel between them.
+    fn encode_ee_delta(&self, o: &Observed, a: usize, ch: &mut [f32]) {
+        let arm = &self.scene.arm;
+        let current = ArmFrames::new(arm, &o.joint_target[a]);
+        let wanted = ArmFrames::new(arm, &self.targets[a]).tool;
+        let e = pose_error(&wanted, &current.tool);
+        let world_from_base = self.scene.world_from_base(a).rotation;
+        let translation = world_from_base * e.fixed_rows::<3>(0);
+        let rotation = world_from_base * e.fixed_rows::<3>(3);
+        let dq: [f64; NQ] = std::array::from_fn(|j| self.targets[a][j] - o.joint_target[a][j]);
+        let swivel = swivel_of(&current, &dq);
+        self.codec
+            .encode_ee_delta(&translation, &rotation, swivel, ch);
     }
 }

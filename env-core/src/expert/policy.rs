@@ -213,7 +213,7 @@ impl Expert {
         if !self.initialized {
             for a in 0..2 {
                 self.targets[a] = match self.codec.mode() {
-                    ControlMode::JointDelta => o.joint_target[a],
+                    ControlMode::JointDelta | ControlMode::EeDelta => o.joint_target[a],
                     _ => o.q[a],
                 };
                 self.gripper[a] = if o.holds[2 + a] {

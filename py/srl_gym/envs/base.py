@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import math
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -36,6 +37,8 @@ CONFIG_KWARGS = (
     "gravity_feedforward",
     "max_joint_delta",
     "tube",
+    "max_ee_delta",
+    "max_ee_swivel",
 )
 #: Values of ``control_mode`` (the core's).
 CONTROL_MODES: tuple[str, ...] = _core.CONTROL_MODES
@@ -92,6 +95,8 @@ def config_overrides(**kwargs: Any) -> dict[str, Any]:
         raise _core.InvalidOptionError(
             f"control_mode must be one of {', '.join(map(repr, CONTROL_MODES))}, got {mode!r}"
         )
+    if kwargs.get("max_ee_delta") is not None:
+        kwargs = {**kwargs, "max_ee_delta": _ee_delta_pair(kwargs["max_ee_delta"])}
     out: dict[str, Any] = {}
     for key, value in kwargs.items():
         if value is None or key == "randomize":
@@ -102,6 +107,20 @@ def config_overrides(**kwargs: Any) -> dict[str, Any]:
     if kwargs.get("randomize") is not None:
         out.setdefault("randomization", {})["enabled"] = bool(kwargs["randomize"])
     return out
+
+
+def _ee_delta_pair(value: Any) -> list[float]:
+    """``max_ee_delta`` as the core's ``[translation_m, rotation_rad]``: a pair of real numbers (the core
+    checks their range); anything else raises ``InvalidOptionError`` naming the keyword."""
+    try:
+        pair = [float(v) for v in value]
+    except (TypeError, ValueError):
+        pair = []
+    if len(pair) != 2 or isinstance(value, str | bytes | dict) or not all(map(math.isfinite, pair)):
+        raise _core.InvalidOptionError(
+            f"max_ee_delta must be a pair (translation_m, rotation_rad) of numbers in (0, 1], got {value!r}"
+        )
+    return pair
 
 
 def check_seed(seed: Any) -> int | None:
@@ -232,6 +251,8 @@ class SrlEnv(gym.Env[np.ndarray, np.ndarray]):
         gravity_feedforward: bool | None = None,
         max_joint_delta: float | None = None,
         tube: dict[str, float] | None = None,
+        max_ee_delta: tuple[float, float] | None = None,
+        max_ee_swivel: float | None = None,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -252,6 +273,8 @@ class SrlEnv(gym.Env[np.ndarray, np.ndarray]):
             gravity_feedforward=gravity_feedforward,
             max_joint_delta=max_joint_delta,
             tube=tube,
+            max_ee_delta=max_ee_delta,
+            max_ee_swivel=max_ee_swivel,
         )
         overrides["max_episode_steps"] = NO_LIMIT
         self._overrides_json = json.dumps(overrides)

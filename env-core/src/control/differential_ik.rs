@@ -1,0 +1,262 @@
+//! Differential inverse kinematics of the tool centre point (TCP) at physics rate: the `ee_delta`
+//! control mode's step from a desired TCP pose to new joint targets (docs/action.md#ee_delta).
+//!
+//! One step at joint targets `q*` (everything in the arm's base frame):
+//! 1. pose error `e = [p_d − p(q*); log(R_d R(q*)ᵀ)]` (`log` the rotation vector);
+//! 2. damped least squares `Δq_task = Jᵀ (J Jᵀ + λ² I)⁻¹ e` (Wampler 1986, Nakamura & Hanafusa 1986);
+//! 3. null space: the posture term `−k (I − J⁺J) ∇c(q*) dt` (the band objective of
+//!    [`band_gradient`]: away from the limits of J2/J4/J6 and from their singular zero angles; zero
+//!    inside the band), plus the commanded elbow swivel `ψ̇ dt · n_ψ` ([`swivel_direction`]);
+//! 4. the whole step scaled down uniformly until every joint moves at most `velocity_limit · dt`
+//!    (direction kept, so the TCP follows its path more slowly rather than off it), then the limited
+//!    joints clamped to their ranges. A pose the arm cannot reach (limit, singularity) is approached
+//!    as far as these clamps allow: the targets never diverge.
+//!
+//! Allocation-free: link frames on the stack ([`link_frames_in`]), 6 × 7 and 6 × 6 fixed matrices.
+
+use nalgebra::{
+    Isometry3, Matrix3, Matrix6, SMatrix, SVector, Translation3, UnitQuaternion, Vector3, Vector6,
+};
+
+use crate::dynamics::link_frames_in;
+use crate::expert::redundancy::band_gradient;
+use crate::model::{ArmModel, NQ};
+
+/// Damping λ of the least-squares step (m): bounds the step near singularities, negligible away
+/// from them (the Gen3's smallest task-space singular values are ≈ 0.1 in its working poses).
+pub const DAMPING: f64 = 0.02;
+/// Gain of the null-space posture term (rad/s per unit of the band objective's gradient).
+pub const POSTURE_GAIN: f64 = 0.2;
+/// Largest joint rate of the posture term (rad/s): it moves the elbow, never jerks it.
+pub const POSTURE_MAX_RATE: f64 = 0.2;
+/// Smallest distance (m) of the elbow (J4) from the shoulder–wrist line (J2–J6) at which the swivel
+/// is defined; closer, the arm is stretched (singular) and the swivel channel does nothing.
+pub const MIN_SWIVEL_RADIUS: f64 = 0.02;
+
+type Jacobian = SMatrix<f64, 6, NQ>;
+type JointVector = SVector<f64, NQ>;
+
+/// The arm's link frames and TCP pose at one configuration (base frame), with the TCP Jacobian.
+#[derive(Debug, Clone)]
+pub struct ArmFrames {
+    /// Link rotations, 0 the base link, `i + 1` the child of joint `i`.
+    pub rotation: [Matrix3<f64>; NQ + 1],
+    /// Link origins (m), indexed as `rotation`.
+    pub origin: [Vector3<f64>; NQ + 1],
+    /// The TCP pose (`base_from_tool`).
+    pub tool: Isometry3<f64>,
+    /// The TCP's geometric Jacobian, rows `[v; ω]`.
+    pub jacobian: Jacobian,
+}
+
+impl ArmFrames {
+    /// Forward kinematics and TCP Jacobian of `model` at `q`.
+    pub fn new(model: &ArmModel, q: &[f64; NQ]) -> Self {
+        let mut rotation = [Matrix3::identity(); NQ + 1];
+        let mut origin = [Vector3::zeros(); NQ + 1];
+        link_frames_in(
+            model,
+            q,
+            &Matrix3::identity(),
+            &Vector3::zeros(),
+            &mut rotation,
+            &mut origin,
+        );
+        let bracelet = Isometry3::from_parts(
+            Translation3::from(origin[NQ]),
+            UnitQuaternion::from_matrix(&rotation[NQ]),
+        );
+        let tool = bracelet * model.bracelet_from_tool;
+        let p = tool.translation.vector;
+        let mut jacobian = Jacobian::zeros();
+        for i in 0..NQ {
+            let axis = rotation[i + 1].column(2).into_owned();
+            let lin = axis.cross(&(p - origin[i + 1]));
+            for k in 0..3 {
+                jacobian[(k, i)] = lin[k];
+                jacobian[(k + 3, i)] = axis[k];
+            }
+        }
+        Self {
+            rotation,
+            origin,
+            tool,
+            jacobian,
+        }
+    }
+
+    /// Velocity of link `k`'s origin under joint velocities `qd` (only joints before it move it).
+    fn origin_velocity(&self, k: usize, qd: &JointVector) -> Vector3<f64> {
+        let mut v = Vector3::zeros();
+        for i in 0..k.min(NQ) {
+            let axis = self.rotation[i + 1].column(2).into_owned();
+            v += axis.cross(&(self.origin[k] - self.origin[i + 1])) * qd[i];
+        }
+        v
+    }
+}
+
+/// Rotation vector (axis · angle, angle in [0, π]) of a unit quaternion, accurate at small angles.
+pub fn rotation_vector(q: &UnitQuaternion<f64>) -> Vector3<f64> {
+    let (w, v) = (q.w, q.imag());
+    // q and −q are the same rotation: take the one with w ≥ 0 (angle ≤ π).
+    let (w, v) = if w < 0.0 { (-w, -v) } else { (w, v) };
+    let s = v.norm();
+    if s < 1e-12 {
+        v * (2.0 / w)
+    } else {
+        v * (2.0 * s.atan2(w) / s)
+    }
+}
+
+/// The pose error `[p_d − p; log(R_d Rᵀ)]` of `current` against `desired`.
+pub fn pose_error(desired: &Isometry3<f64>, current: &Isometry3<f64>) -> Vector6<f64> {
+    let mut e = Vector6::zeros();
+    e.fixed_rows_mut::<3>(0)
+        .copy_from(&(desired.translation.vector - current.translation.vector));
+    e.fixed_rows_mut::<3>(3).copy_from(&rotation_vector(
+        &(desired.rotation * current.rotation.inverse()),
+    ));
+    e
+}
+
+/// `pose` moved by `translation` and turned by the rotation vector `rotation` (both in the pose's
+/// own parent frame, the rotation about the TCP): `p + t`, `exp(r) R`.
+pub fn displaced(
+    pose: &Isometry3<f64>,
+    translation: &Vector3<f64>,
+    rotation: &Vector3<f64>,
+) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::from(pose.translation.vector + translation),
+        UnitQuaternion::from_scaled_axis(*rotation) * pose.rotation,
+    )
+}
+
+/// The pose a fraction `alpha` ∈ [0, 1] of the way from `from` to `to`: position linearly, rotation
+/// along the shortest arc (never undefined, unlike a slerp of antipodal quaternions).
+pub fn interpolate(from: &Isometry3<f64>, to: &Isometry3<f64>, alpha: f64) -> Isometry3<f64> {
+    let e = pose_error(to, from);
+    displaced(
+        from,
+        &(e.fixed_rows::<3>(0) * alpha),
+        &(e.fixed_rows::<3>(3) * alpha),
+    )
+}
+
+/// `desired` moved toward `measured` until its position is at most `max_distance` (m) and its
+/// orientation at most `max_angle` (rad) away: the `ee_delta` goal's anti-windup.
+pub fn limit_lead(
+    desired: &Isometry3<f64>,
+    measured: &Isometry3<f64>,
+    max_distance: f64,
+    max_angle: f64,
+) -> Isometry3<f64> {
+    let e = pose_error(desired, measured);
+    let (t, r) = (
+        e.fixed_rows::<3>(0).into_owned(),
+        e.fixed_rows::<3>(3).into_owned(),
+    );
+    let shrink = |v: Vector3<f64>, max: f64| {
+        let n = v.norm();
+        if n > max {
+            v * (max / n)
+        } else {
+            v
+        }
+    };
+    displaced(measured, &shrink(t, max_distance), &shrink(r, max_angle))
+}
+
+/// The Jacobian's null-space direction, scaled to unit elbow swivel rate, or `None` where the
+/// swivel is undefined (a singular Jacobian, or the elbow within [`MIN_SWIVEL_RADIUS`] of the
+/// shoulder–wrist line).
+///
+/// The swivel angle ψ is the elbow's (J4 origin's) angle about the line from the shoulder (J2
+/// origin) to the wrist (J6 origin). The null vector is the generalised cross product of the
+/// Jacobian's six rows (`nᵢ = (−1)ⁱ det J₍₋ᵢ₎`, J without column i): deterministic and continuous
+/// in the configuration. Its sign and size are then fixed by the swivel it causes: the returned
+/// `n_ψ` turns the elbow at ψ̇ = +1 rad/s, counter-clockwise (right hand) about the shoulder → wrist
+/// direction. Continuous wherever it is defined.
+pub fn swivel_direction(frames: &ArmFrames) -> Option<JointVector> {
+    let j = &frames.jacobian;
+    let mut n = JointVector::zeros();
+    for i in 0..NQ {
+        let mut minor = Matrix6::zeros();
+        for (c, col) in (0..NQ).filter(|&c| c != i).enumerate() {
+            minor.set_column(c, &j.column(col));
+        }
+        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+        n[i] = sign * minor.determinant();
+    }
+    let (shoulder, elbow, wrist) = (frames.origin[2], frames.origin[4], frames.origin[6]);
+    let axis = (wrist - shoulder).try_normalize(1e-9)?;
+    let r = elbow - shoulder;
+    let r_perp = r - axis * r.dot(&axis);
+    if r_perp.norm() < MIN_SWIVEL_RADIUS {
+        return None;
+    }
+    let v = frames.origin_velocity(4, &n) - frames.origin_velocity(2, &n);
+    let rate = axis.dot(&r_perp.cross(&v)) / r_perp.norm_squared();
+    // A rate this small relative to the vector: the null motion does not swivel the elbow.
+    if !rate.is_finite() || rate.abs() <= 1e-9 * n.norm() {
+        return None;
+    }
+    Some(n / rate)
+}
+
+/// The swivel (rad) that the null-space part of the joint displacement `dq` makes: `dq`'s
+/// component along `n_ψ` (least squares), 0 where the swivel is undefined.
+pub fn swivel_of(frames: &ArmFrames, dq: &[f64; NQ]) -> f64 {
+    match swivel_direction(frames) {
+        Some(n) => n.dot(&JointVector::from_column_slice(dq)) / n.norm_squared(),
+        None => 0.0,
+    }
+}
+
+/// One differential-IK step of the joint targets `q` toward the `desired` TCP pose (base frame),
+/// with the posture term and the swivel rate `swivel_rate` (rad/s), over time `dt`, each joint moving
+/// at most `max_step` (rad). Returns the new targets; see the module docs for the steps.
+pub fn differential_ik_step(
+    model: &ArmModel,
+    q: &[f64; NQ],
+    desired: &Isometry3<f64>,
+    swivel_rate: f64,
+    dt: f64,
+    max_step: &[f64; NQ],
+) -> [f64; NQ] {
+    let frames = ArmFrames::new(model, q);
+    let j = &frames.jacobian;
+    let e = pose_error(desired, &frames.tool);
+    let a = j * j.transpose() + Matrix6::identity() * (DAMPING * DAMPING);
+    let Some(chol) = a.cholesky() else {
+        // Unreachable for λ > 0 and a finite Jacobian: hold the targets.
+        return *q;
+    };
+    let mut dq = j.transpose() * chol.solve(&e);
+    // Posture: down the band objective's gradient, projected onto the null space, rate-capped.
+    let grad = band_gradient(model, q);
+    if grad.amax() > 0.0 {
+        let mut z = -grad * POSTURE_GAIN;
+        let largest = z.amax();
+        if largest > POSTURE_MAX_RATE {
+            z *= POSTURE_MAX_RATE / largest;
+        }
+        dq += (z - j.transpose() * chol.solve(&(j * z))) * dt;
+    }
+    if swivel_rate != 0.0 {
+        if let Some(n) = swivel_direction(&frames) {
+            dq += n * (swivel_rate * dt);
+        }
+    }
+    let mut scale: f64 = 1.0;
+    for i in 0..NQ {
+        if dq[i].abs() > max_step[i] {
+            scale = scale.min(max_step[i] / dq[i].abs());
+        }
+    }
+    if !scale.is_finite() || dq.iter().any(|x| !x.is_finite()) {
+        return *q;
+    }
+    std::array::from_fn(|i| (q[i] + dq[i] * scale).clamp(model.lower[i], model.upper[i]))
+}

@@ -4,12 +4,14 @@ Examples: ``srl-gym bench dynamics --json runs/bench/dynamics.json``,
 ``srl-gym bench env --json runs/bench/env.json``,
 ``srl-gym collect --policy expert --env srl_gym/Reach-v0 --episodes 100 --seed 0 --out runs/ds/reach``
 (:mod:`srl_gym.datasets`), ``srl-gym bc`` / ``srl-gym dagger`` (:mod:`srl_gym.imitation`),
-``srl-gym evaluate --policy runs/bc_reach.zip --env srl_gym/Reach-v0 --episodes 100 --seed 10000``.
+``srl-gym evaluate --policy runs/bc_reach.zip --env srl_gym/Reach-v0 --episodes 100 --seed 10000``;
+``--ray ADDRESS`` runs evaluate / collect over a Ray cluster (:mod:`srl_gym.cluster`).
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 from collections.abc import Sequence
 
 
@@ -42,7 +44,12 @@ def _demo(args: argparse.Namespace) -> int:
 def _evaluate(args: argparse.Namespace) -> int:
     from srl_gym import evaluate
 
-    result = evaluate.evaluate(args.policy, args.env, args.episodes, args.seed)
+    if args.ray:
+        from srl_gym import cluster
+
+        result = cluster.evaluate(args.ray, args.policy, args.env, args.episodes, args.seed)
+    else:
+        result = evaluate.evaluate(args.policy, args.env, args.episodes, args.seed)
     evaluate.print_table(result)
     evaluate.main_json(result, args.json)
     return 0
@@ -51,7 +58,12 @@ def _evaluate(args: argparse.Namespace) -> int:
 def _collect(args: argparse.Namespace) -> int:
     from srl_gym import datasets
 
-    ds = datasets.collect(
+    collect = datasets.collect
+    if args.ray:
+        from srl_gym import cluster
+
+        collect = functools.partial(cluster.collect, args.ray)
+    ds = collect(
         args.env,
         args.control_mode,
         args.episodes,
@@ -114,6 +126,11 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--episodes", type=int, default=10)
     ev.add_argument("--seed", type=int, default=0, help="first episode seed")
     ev.add_argument("--json", help="write the per-episode results and summary here")
+    ev.add_argument(
+        "--ray",
+        metavar="ADDRESS",
+        help="split the seeds over the Ray cluster at ADDRESS (auto, HOST:PORT, ray://HOST:PORT)",
+    )
     ev.set_defaults(func=_evaluate)
 
     co = commands.add_parser("collect", help="record expert episodes as a Minari dataset (srl_gym.datasets)")
@@ -125,6 +142,11 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--out", default=None, help="dataset folder to create (default: Minari's datasets root)")
     co.add_argument("--dataset-id", default=None, help="Minari id (default srl_gym/<task>/expert-<mode>-v0)")
     co.add_argument("--no-progress", action="store_true", help="no progress bar")
+    co.add_argument(
+        "--ray",
+        metavar="ADDRESS",
+        help="split the seeds over the Ray cluster at ADDRESS (auto, HOST:PORT, ray://HOST:PORT)",
+    )
     co.set_defaults(func=_collect)
 
     bc = commands.add_parser("bc", help="behaviour cloning on a dataset; saves an SB3 PPO zip")

@@ -31,13 +31,14 @@ the HDF5 write included, ``collect(..., progress=False)``): Reach-v0 12–16 epi
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.metadata
 import os
 import shutil
 import sys
 import tempfile
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -67,7 +68,7 @@ def _version(dist: str) -> str:
         return "unknown"
 
 
-class _Progress:
+class Progress:
     """tqdm over episodes when it is installed, else a plain ``done/total`` counter on stderr."""
 
     def __init__(self, total: int, desc: str, enabled: bool) -> None:
@@ -82,6 +83,7 @@ class _Progress:
                 self.bar = None
 
     def update(self) -> None:
+        """One more episode done."""
         self.n += 1
         if self.bar is not None:
             self.bar.update(1)
@@ -90,6 +92,7 @@ class _Progress:
             print(f"\r{self.desc}: {self.n}/{self.total} episodes", end=end, file=sys.stderr, flush=True)
 
     def close(self) -> None:
+        """Closes the bar (if tqdm drew one)."""
         if self.bar is not None:
             self.bar.close()
 
@@ -118,9 +121,9 @@ def _stack_infos(infos: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def _run_episode(env: gym.Env, seed: int, record_infos: bool | None) -> tuple[Any, bool]:
-    """One expert episode as a Minari ``EpisodeBuffer``; ``record_infos=None`` decides from this episode
-    (reset info keys equal to every step's). Returns the buffer and whether infos were recorded."""
+def _run_episode(env: gym.Env, seed: int) -> tuple[Any, bool]:
+    """One expert episode as a Minari ``EpisodeBuffer``, with its infos where the reset info keys equal
+    every step's (Minari's condition for recording them). Returns the buffer and whether they did."""
     from minari.data_collector import EpisodeBuffer
 
     from srl_gym.expert import ExpertPolicy
@@ -139,13 +142,7 @@ def _run_episode(env: gym.Env, seed: int, record_infos: bool | None) -> tuple[An
         truncations.append(bool(truncated))
         infos.append(info)
         done = terminated or truncated
-    if record_infos is None:
-        record_infos = all(_same_keys(infos[0], i) for i in infos[1:])
-    elif record_infos and not all(_same_keys(infos[0], i) for i in infos[1:]):
-        raise ValueError(
-            f"episode seed {seed}: the info keys changed within the episode, so infos cannot be recorded "
-            "(the first episode had the same keys at reset and at every step)"
-        )
+    same_keys = all(_same_keys(infos[0], i) for i in infos[1:])
     buffer = EpisodeBuffer(
         id=None,
         seed=seed,
@@ -154,9 +151,44 @@ def _run_episode(env: gym.Env, seed: int, record_infos: bool | None) -> tuple[An
         rewards=rewards,
         terminations=terminations,
         truncations=truncations,
-        infos=_stack_infos(infos) if record_infos else None,
+        infos=_stack_infos(infos) if same_keys else None,
     )
-    return buffer, record_infos
+    return buffer, same_keys
+
+
+def record_episodes(
+    env_id: str, control_mode: str, seeds: list[int], on_episode: Callable[[], None] | None = None
+) -> list[tuple[Any, bool]]:
+    """Each seed's expert episode (env reset seed = expert seed), in order: ``(EpisodeBuffer, same info
+    keys at reset and every step)``, the buffer holding the infos where they were. A pure function of
+    the seeds, so any split of them recorded anywhere gives the same buffers; :func:`settle_infos` makes
+    the run's infos decision over them."""
+    env = gym.make(env_id, control_mode=control_mode)
+    try:
+        episodes = []
+        for seed in seeds:
+            episodes.append(_run_episode(env, seed))
+            if on_episode is not None:
+                on_episode()
+        return episodes
+    finally:
+        env.close()
+
+
+def settle_infos(episodes: list[tuple[Any, bool]], record_infos: bool | None) -> tuple[list[Any], bool]:
+    """The buffers of :func:`record_episodes` and whether their infos are recorded: ``record_infos``, or
+    where it is ``None`` the first episode's keys decide; recorded infos need every episode's keys to have
+    stayed the same (``ValueError`` otherwise), unrecorded ones are dropped from every buffer."""
+    record = episodes[0][1] if record_infos is None else bool(record_infos)
+    if record:
+        for buffer, same_keys in episodes:
+            if not same_keys:
+                raise ValueError(
+                    f"episode seed {buffer.seed}: the info keys changed within the episode, so infos cannot "
+                    "be recorded (the first episode had the same keys at reset and at every step)"
+                )
+        return [buffer for buffer, _ in episodes], True
+    return [dataclasses.replace(buffer, infos=None) for buffer, _ in episodes], False
 
 
 @contextmanager
@@ -209,28 +241,49 @@ def collect(
     Returns:
         The ``minari.MinariDataset``.
     """
-    minari = _minari()
+    check_collect_args(episodes, out, policy)
+    seeds = [seed + k for k in range(episodes)]
+    bar = Progress(episodes, f"collect {env_id}", progress)
+    try:
+        recorded = record_episodes(env_id, control_mode, seeds, bar.update)
+    finally:
+        bar.close()
+    buffers, record_infos = settle_infos(recorded, record_infos)
+    return write_dataset(env_id, control_mode, seeds, buffers, record_infos, out, policy, dataset_id)
+
+
+def check_collect_args(episodes: int, out: str | os.PathLike[str] | None, policy: str) -> None:
+    """The checks :func:`collect` makes before recording anything (Minari installed included)."""
+    _minari()
     if policy not in POLICIES:
         raise ValueError(f"policy must be one of {POLICIES}, got {policy!r}")
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
+    if out is not None and Path(out).exists():
+        raise FileExistsError(f"dataset folder {str(out)!r} already exists; pick a new --out")
+
+
+def write_dataset(
+    env_id: str,
+    control_mode: str,
+    seeds: list[int],
+    buffers: list[Any],
+    record_infos: bool,
+    out: str | os.PathLike[str] | None,
+    policy: str = "expert",
+    dataset_id: str | None = None,
+) -> Any:
+    """Writes the episode ``buffers`` of ``seeds`` as the Minari dataset :func:`collect` describes (same
+    arguments); returns the ``minari.MinariDataset``."""
+    minari = _minari()
     import srl_gym
 
+    episodes = len(seeds)
     dataset_id = dataset_id or default_dataset_id(env_id, control_mode, policy)
     out_path = Path(out) if out is not None else None
     if out_path is not None and out_path.exists():
         raise FileExistsError(f"dataset folder {str(out_path)!r} already exists; pick a new --out")
     env = gym.make(env_id, control_mode=control_mode)
-    buffers = []
-    bar = _Progress(episodes, f"collect {env_id}", progress)
-    try:
-        for k in range(episodes):
-            buffer, record_infos = _run_episode(env, seed + k, record_infos)
-            buffers.append(buffer)
-            bar.update()
-    finally:
-        bar.close()
-    seeds = [seed + k for k in range(episodes)]
     versions = {d: _version(d) for d in ("srl-gym", "gymnasium", "minari")}
     infos_note = (
         "Infos are recorded (same keys at reset and step)."

@@ -67,13 +67,27 @@ def _finite_or_none(x: Any) -> float | None:
     return float(x) if x is not None and np.isfinite(x) else None
 
 
+#: Per-episode row and summary fields that hold wall-clock time (they differ between two identical runs).
+WALL_CLOCK_FIELDS = ("wall_s", "wall_s_per_episode_median")
+
+
 def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwargs: Any) -> dict[str, Any]:
     """Runs ``episodes`` episodes, seeds ``seed .. seed + episodes − 1``; per-episode rows and a summary."""
+    rows = evaluate_seeds(policy, env_id, [seed + k for k in range(episodes)], seed, **env_kwargs)
+    return {"summary": summarize(policy, env_id, rows), "episodes": rows}
+
+
+def evaluate_seeds(
+    policy: str, env_id: str, seeds: list[int], policy_seed: int, **env_kwargs: Any
+) -> list[dict[str, Any]]:
+    """One row per episode seed, in order, with the policy built once with ``policy_seed`` (the expert
+    resets to that seed every episode, so for every policy but ``random`` a row depends on its seed only
+    and any split of :func:`evaluate`'s seeds gives the same rows, wall time aside)."""
     env = gym.make(env_id, **env_kwargs)
-    act, reset = _policy(policy, env, seed)
+    act, reset = _policy(policy, env, policy_seed)
     rows = []
-    for k in range(episodes):
-        obs, _ = env.reset(seed=seed + k)
+    for episode_seed in seeds:
+        obs, _ = env.reset(seed=episode_seed)
         reset()
         ret, steps, cost, done = 0.0, 0, 0.0, False
         t0 = time.perf_counter()
@@ -86,7 +100,7 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
         m = env.unwrapped.metrics or {}
         rows.append(
             {
-                "seed": seed + k,
+                "seed": episode_seed,
                 "success": bool(info["is_success"]),
                 "failure": info["failure"] or None,
                 "return": ret,
@@ -101,12 +115,17 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
             }
         )
     env.close()
+    return rows
+
+
+def summarize(policy: str, env_id: str, rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """The summary of :func:`evaluate` over per-episode rows."""
     arr = lambda k: np.array([r[k] for r in rows], dtype=float)  # noqa: E731
     track = arr("max_tracking_error_yz_m")
     summary = {
         "policy": policy,
         "env": env_id,
-        "episodes": episodes,
+        "episodes": len(rows),
         "success_rate": float(arr("success").mean()),
         "return_mean": float(arr("return").mean()),
         "return_std": float(arr("return").std()),
@@ -116,10 +135,12 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
         "robot_human_contacts": int(arr("robot_human_contacts").sum()),
         "wall_s_per_episode_median": float(np.median(arr("wall_s"))),
         "failures": {
-            f: sum(1 for r in rows if r["failure"] == f) for f in {r["failure"] for r in rows if r["failure"]}
+            # Sorted: the same rows give the same JSON text in any process (set order is per process).
+            f: sum(1 for r in rows if r["failure"] == f)
+            for f in sorted({r["failure"] for r in rows if r["failure"]})
         },
     }
-    return {"summary": summary, "episodes": rows}
+    return summary
 
 
 def print_table(result: dict[str, Any]) -> None:

@@ -1,7 +1,8 @@
 """A real two-node Ray cluster on this machine: ``ray start --head`` and ``ray start --address=...`` as
 separate processes with one CPU each. PPO trains on the Rust batch env with one env runner per node and
-the same seed samples the same first episodes; ``srl-gym evaluate --ray`` and ``collect --ray`` equal the
-local runs. Skipped where Ray RLlib is not installed (``scripts/test.sh`` runs it in its second venv).
+the same seed samples the same first episodes; ``baselines/train_rllib.py --address`` trains there;
+``srl-gym evaluate --ray`` and ``collect --ray`` equal the local runs. Skipped where Ray RLlib is not
+installed (``scripts/test.sh`` runs it in its second venv).
 
 The nodes run with ``--block`` and are stopped by terminating those two processes (Ray's own SIGTERM
 handler then stops each node's daemons and workers); ``ray stop`` is not used because it stops every Ray
@@ -179,6 +180,20 @@ def test_ppo_one_env_runner_per_node_and_seeded(address: str) -> None:
         assert k1 == k2 and len(obs1) == len(obs2)
         for a, b in zip(obs1 + act1, obs2 + act2, strict=True):
             np.testing.assert_array_equal(a, b)
+
+
+def test_train_rllib_script_on_the_cluster(address: str, tmp_path: Path) -> None:
+    script = Path(__file__).resolve().parents[1] / "baselines" / "train_rllib.py"
+    args = ["--address", address, "--runners", "2", "--envs-per-runner", "2", "--iterations", "1"]
+    args += ["--train-batch", "64", "--minibatch", "32", "--epochs", "1", "--time-limit", "0.4"]
+    out = subprocess.run(
+        [sys.executable, str(script), *args, "--out", str(tmp_path / "ckpt")],
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=180,
+    ).stdout
+    assert "iteration    1" in out and (tmp_path / "ckpt").is_dir(), out
 
 
 def _without_wall_clock(result: dict[str, Any]) -> dict[str, Any]:

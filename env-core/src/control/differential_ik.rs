@@ -145,7 +145,8 @@ pub fn interpolate(from: &Isometry3<f64>, to: &Isometry3<f64>, alpha: f64) -> Is
 }
 
 /// `desired` moved toward `measured` until its position is at most `max_distance` (m) and its
-/// orientation at most `max_angle` (rad) away: the `ee_delta` goal's anti-windup.
+/// orientation at most `max_angle` (rad) away (each shortened along its own error; `desired` itself
+/// where it is within both): the `ee_delta` goal's anti-windup and its reference pose.
 pub fn limit_lead(
     desired: &Isometry3<f64>,
     measured: &Isometry3<f64>,
@@ -157,6 +158,10 @@ pub fn limit_lead(
         e.fixed_rows::<3>(0).into_owned(),
         e.fixed_rows::<3>(3).into_owned(),
     );
+    if t.norm() <= max_distance && r.norm() <= max_angle {
+        // Within the bounds: `desired` itself, bit for bit (no round-off to accumulate).
+        return *desired;
+    }
     let shrink = |v: Vector3<f64>, max: f64| {
         let n = v.norm();
         if n > max {

@@ -1,7 +1,8 @@
 //! The action codec's round trip: over seeded random configurations, arm states and commands in each
 //! control mode, decoding the encoder's channels gives the command back where one step reaches it,
 //! and otherwise the command the limits leave (velocity limit, `max_joint_delta`, joint range, torque
-//! limit, gripper range), continuous joints the short way round across ±π. The expectations are
+//! limit, gripper range), continuous joints the short way round across ±π; in `ee_delta` the TCP
+//! displacement comes back, or its direction shortened to the maxima. The expectations are
 //! written here from docs/action.md, not taken from the codec. Last, `Env::step` applies exactly the
 //! decoder.
 // Per-arm, per-joint loops index several same-length arrays, as the expectations are written.
@@ -17,6 +18,7 @@ use env_core::env::action::{
 use env_core::env::{ControlMode, Env, EnvConfig, ResetOptions};
 use env_core::model::{ArmModel, NQ};
 use env_core::task::TaskVariant;
+use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -422,4 +424,58 @@ fn env_step_applies_the_decoder() {
             }
         }
     }
+}
+
+/// `ee_delta`: a TCP displacement and swivel within one step's maxima decode back to themselves; a
+/// longer translation or rotation decodes to the same direction, shortened until its largest
+/// component is the maximum; the swivel clips.
+#[test]
+fn ee_delta_round_trip_keeps_the_direction() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let (mut inside, mut scaled) = (0, 0);
+    for case in 0..CASES {
+        let mut config = random_config(&mut rng, ControlMode::EeDelta);
+        config.max_ee_delta = [rng.random_range(0.001..=0.1), rng.random_range(0.01..=0.5)];
+        config.max_ee_swivel = rng.random_range(0.01..=0.5);
+        let codec = ActionCodec::new(&ArmModel::gen3(), &config);
+        let [t_max, r_max] = config.max_ee_delta;
+        let span = rng.random_range(0.2..3.0);
+        let t = Vector3::from_fn(|_, _| rng.random_range(-span..span) * t_max);
+        let r = Vector3::from_fn(|_, _| rng.random_range(-span..span) * r_max);
+        let swivel = rng.random_range(-span..span) * config.max_ee_swivel;
+        let mut ch = [f32::NAN; CHANNELS_PER_ARM];
+        codec.encode_ee_delta(&t, &r, swivel, &mut ch);
+        ch[GRIPPER_CHANNEL] = 0.0;
+        let JointCommand::TcpDelta {
+            translation,
+            rotation,
+            swivel: got_swivel,
+        } = codec.decode_arm(&ch, &[0.0; NQ], &[0.0; NQ]).joints
+        else {
+            panic!("ee_delta decodes to a TCP displacement");
+        };
+        for (what, sent, got, max) in [
+            ("translation", t, translation, t_max),
+            ("rotation", r, rotation, r_max),
+        ] {
+            let largest = sent.amax() / max;
+            let expected = if largest > 1.0 { sent / largest } else { sent };
+            inside += usize::from(largest <= 1.0);
+            scaled += usize::from(largest > 1.0);
+            for k in 0..3 {
+                assert_close(&format!("case {case} {what} {k}"), got[k], expected[k], max);
+            }
+        }
+        let s_max = config.max_ee_swivel;
+        assert_close(
+            &format!("case {case} swivel"),
+            got_swivel,
+            swivel.clamp(-s_max, s_max),
+            s_max,
+        );
+    }
+    assert!(
+        inside > 100 && scaled > 100,
+        "inside {inside}, scaled {scaled}"
+    );
 }

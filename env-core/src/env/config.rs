@@ -9,6 +9,8 @@ use crate::scene::grasp::GraspModel;
 use crate::scene::tube::TubeModel;
 use crate::task::TaskVariant;
 
+use super::perturbation::{expand_preset, Perturbation};
+
 /// How the 16 action channels drive the arms.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -154,6 +156,9 @@ pub struct EnvConfig {
     pub tube: TubeModel,
     /// Grasp parameters.
     pub grasp: GraspModel,
+    /// Sensor noise, delays, disturbances and model mismatch (docs/perturbations.md); none by default.
+    #[serde(default)]
+    pub perturbation: Perturbation,
 }
 
 impl EnvConfig {
@@ -178,6 +183,7 @@ impl EnvConfig {
             reward: RewardWeights::default(),
             tube: TubeModel::default(),
             grasp: GraspModel::default(),
+            perturbation: Perturbation::NONE,
         }
     }
 
@@ -289,6 +295,7 @@ impl EnvConfig {
             value: e,
             allowed: "positive sizes and mass".into(),
         })?;
+        self.perturbation.validate()?;
         Ok(())
     }
 }
@@ -333,12 +340,13 @@ impl EnvConfig {
     /// [`Error::InvalidOption`] naming the field for unknown fields, wrongly typed values or values that
     /// fail [`EnvConfig::validate`].
     pub fn from_overrides(task: TaskVariant, overrides: &str) -> Result<Self> {
-        let over: serde_json::Value =
+        let mut over: serde_json::Value =
             serde_json::from_str(overrides).map_err(|e| Error::InvalidOption {
                 name: "overrides".into(),
                 value: e.to_string(),
                 allowed: "a JSON object".into(),
             })?;
+        expand_preset(&mut over)?;
         let mut base = serde_json::to_value(Self::for_task(task)).expect("config serialises");
         merge("", &mut base, &over)?;
         let config: Self = serde_json::from_value(base).map_err(|e| Error::InvalidOption {

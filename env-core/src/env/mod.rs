@@ -28,6 +28,7 @@ mod failure;
 mod info;
 mod model;
 pub mod observation;
+pub mod perturbation;
 pub(crate) mod reset;
 mod reward;
 pub mod script;
@@ -44,6 +45,7 @@ pub use failure::Failure;
 pub use info::{StepInfo, StepResult};
 pub use model::SceneModel;
 pub use observation::{ObservationLayout, SubGoals};
+pub use perturbation::{Perturbation, PerturbationState};
 pub use reward::RewardTerms;
 pub use state::{EpisodeStatus, Metrics, SimState};
 pub use tracing::{sub_goals, tracking_error_yz};
@@ -69,6 +71,11 @@ pub struct Env {
     layout: ObservationLayout,
     obs: Vec<f32>,
     info: Option<StepInfo>,
+    /// Where the perturbed sensors sit in the observation.
+    sensors: perturbation::SensorIndex,
+    /// The configuration the physics runs on when the episode's model differs from `config`
+    /// (perturbations' model mismatch); `None`: `config` itself.
+    physics: Option<EnvConfig>,
 }
 
 /// What the physics steps of one env step produced.
@@ -86,6 +93,7 @@ impl Env {
         let world = World::new(SceneModel::build(&config)?);
         let layout = ObservationLayout::new();
         let obs = vec![0.0; layout.size];
+        let sensors = perturbation::SensorIndex::new(&layout);
         Ok(Self {
             config,
             world,
@@ -93,6 +101,8 @@ impl Env {
             layout,
             obs,
             info: None,
+            sensors,
+            physics: None,
         })
     }
 
@@ -150,8 +160,19 @@ impl Env {
                 })?
             }
         };
-        let state = reset::initial_state(&mut self.world, &self.config, seed, stage)?;
+        let mut state = reset::initial_state(&mut self.world, &self.config, seed, stage)?;
+        let size = self.layout.size;
+        perturbation::start_episode(&mut self.world, &self.config, &mut state, seed, size);
+        self.physics = perturbation::mismatch::physics_config(&self.config, &state);
         self.start_from(state);
+        if let Some(state) = self.state.as_mut() {
+            perturbation::sensing::observe(
+                &self.sensors,
+                &self.config.perturbation,
+                state,
+                &mut self.obs,
+            );
+        }
         Ok(&self.obs)
     }
 
@@ -170,10 +191,11 @@ impl Env {
         check_action(action)?;
         let state = running_state(&mut self.state)?;
         let (config, world) = (&self.config, &mut self.world);
-        // 2. Commands from the clipped action.
-        action::apply_action(world, state, action);
+        let physics = self.physics.as_ref().unwrap_or(config);
+        // 2. Commands from the clipped action (as late as the perturbations' action latency says).
+        perturbation::timing::apply_delayed_action(world, state, &config.perturbation, action);
         // 3. Physics, with the worker's script and the stage machine at physics rate.
-        let frames = simulate_frames(world, state, config);
+        let frames = simulate_frames(world, state, physics);
         // 4. Contacts (unless diverged) and the worker's geoms, on the final state.
         finish_frames(world, state, config, frames.diverged.is_none());
         // 5. The step's measures, once for failure, reward, observation and info.
@@ -196,6 +218,7 @@ impl Env {
         );
         // 8. Observation and info.
         write_observation(world, state, &goals, &mut self.obs);
+        perturbation::sensing::observe(&self.sensors, &config.perturbation, state, &mut self.obs);
         let info = StepInfo::of_state(world, state, tracking, terms);
         self.info = Some(info.clone());
         Ok(StepResult {
@@ -243,11 +266,16 @@ impl Env {
             ));
         }
         world::check_state(&state).map_err(Error::InvalidState)?;
+        perturbation::restore(&mut self.world, &self.config, &state, self.layout.size)?;
+        self.physics = perturbation::mismatch::physics_config(&self.config, &state);
         self.world.refresh_kinematics(&state);
         self.world.data.human_distance = self
             .world
             .refresh_collision(&state, self.config.tube.radius);
         self.start_from(state);
+        if let Some(state) = &self.state {
+            perturbation::sensing::restore_observation(state, &mut self.obs);
+        }
         Ok(())
     }
 }
@@ -291,6 +319,7 @@ fn simulate_frames(world: &mut World, state: &mut SimState, config: &EnvConfig) 
     };
     for _ in 0..config.frame_skip {
         frames.completed += stages::drive_worker(world, state, config);
+        perturbation::disturbance::jerk_hands(world, state, &config.perturbation, config.dt);
         world::physics_step(world, state, config);
         if let Err(e) = world::check_state(state) {
             frames.diverged = Some(e);

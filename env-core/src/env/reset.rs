@@ -208,6 +208,7 @@ pub(crate) fn initial_state(
         metrics: Metrics::default(),
         prev_potential: None,
         lifted: stage >= Stage::Raise,
+        perturbation: None,
     };
     // The tube and the hands holding it.
     let right = state.avatar.hand(Side::Right);

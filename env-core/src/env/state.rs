@@ -14,6 +14,7 @@ use crate::scene::tube::TubeState;
 use crate::task::Stage;
 
 use super::failure::Failure;
+use super::perturbation::PerturbationState;
 use super::script::{EpisodeParams, ScriptState};
 
 /// Outcome flags of the episode so far.
@@ -158,6 +159,10 @@ pub struct SimState {
     pub prev_potential: Option<f64>,
     /// Whether the tube has been lifted off the floor in this episode.
     pub lifted: bool,
+    /// The perturbations' state (`None` without perturbations; then absent from the JSON, so states
+    /// written before perturbations existed load unchanged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub perturbation: Option<PerturbationState>,
 }
 
 impl SimState {

@@ -18,6 +18,7 @@ use crate::scene::tube::{floor_contact, step_tube, TubeLoad};
 use super::config::{ControlMode, EnvConfig};
 use super::data::SceneData;
 use super::model::SceneModel;
+use super::perturbation::{disturbance, mismatch, timing};
 use super::state::SimState;
 
 /// Gripper state above which a closing gripper captures the tube.
@@ -148,16 +149,20 @@ pub fn physics_step(world: &mut World, state: &mut SimState, config: &EnvConfig)
     // 4. Grasps: capture/release, then spring–damper forces on the tube (and back on the holders).
     let mut load = TubeLoad::default();
     let force_on_tube = step_grasps(world, state, config, &mut load);
-    // 5. Tube: floor contact, then rigid-body integration (sleeps when resting unheld).
+    // 5. Tube: external pushes (perturbations), floor contact, then rigid-body integration (sleeps
+    //    when resting unheld).
+    disturbance::push_tube(state, &config.perturbation, &config.tube, &mut load, dt);
     step_tube_body(state, config, &mut load);
     // 6. Arms: control torque, grasp reaction at the tool, forward dynamics with the moving base.
     for arm in 0..2 {
-        let grasp_on_tube = force_on_tube[Holder::gripper(arm).index()];
+        let mut grasp_on_tube = force_on_tube[Holder::gripper(arm).index()];
+        mismatch::add_payload(state, arm, &mut grasp_on_tube);
         step_one_arm(world, state, config, arm, &grasp_on_tube);
     }
     world.data.effort_in_step += normalised_effort(&world.data, config);
     // 7. Forward kinematics of the new joint positions (for the next step, contacts and observation).
     world.refresh_kinematics(state);
+    timing::record_joints(state, &config.perturbation);
     // 8. Clocks.
     state.substep += 1;
     state.time += dt;
@@ -244,7 +249,8 @@ fn step_one_arm(
     let (model, data) = (&world.model, &mut world.data);
     let arm_data = &mut data.arms[arm];
     arm_data.clear_external();
-    let tau = arm_control_torque(model, arm_data, state, config, arm, &base);
+    let mut tau = arm_control_torque(model, arm_data, state, config, arm, &base);
+    mismatch::add_joint_friction(state, arm, &mut tau);
     apply_grasp_reaction(arm_data, &data.world_from_base[arm], force_on_tube);
     let params = &model.step_params;
     step_arm(
@@ -278,6 +284,7 @@ fn arm_control_torque(
         )
     });
     let (target, rate) = ramped_target(state, config, arm);
+    let measured = timing::measured_joints(state, &config.perturbation, arm);
     let mut tau = [0.0; NQ];
     // The simulator's own fixed-size, finite buffers: no entry checks each physics step.
     cascade_pid_unchecked(
@@ -285,7 +292,7 @@ fn arm_control_torque(
         &mut state.pid[arm],
         &target,
         Some(&rate),
-        &state.arms[arm].q,
+        &measured,
         config.dt,
         gravity.as_ref().map(|g| &g[..]),
         &config.torque_limit,

@@ -360,6 +360,18 @@ fn bad_values_are_refused_naming_the_field() {
         ),
         (r#"{"sensor_noise": 1.0}"#, "perturbation.sensor_noise"),
         ("17", "perturbation"),
+        (
+            r#"{"mocap_latency_steps": -1}"#,
+            "perturbation.mocap_latency_steps",
+        ),
+        (
+            r#"{"mocap_latency_steps": 1.5}"#,
+            "perturbation.mocap_latency_steps",
+        ),
+        (
+            r#"{"hand_jerk_rate": "often"}"#,
+            "perturbation.hand_jerk_rate",
+        ),
     ];
     for (value, field) in cases {
         let json = format!("{{\"perturbation\": {value}}}");

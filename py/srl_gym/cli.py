@@ -42,10 +42,18 @@ def _demo(args: argparse.Namespace) -> int:
 def _evaluate(args: argparse.Namespace) -> int:
     from srl_gym import evaluate
 
-    result = evaluate.evaluate(args.policy, args.env, args.episodes, args.seed)
+    perturbation = evaluate.perturbation_arg(args.perturbation, args.perturbation_json, args.perturb)
+    kwargs = {} if perturbation is None else {"perturbation": perturbation}
+    result = evaluate.evaluate(args.policy, args.env, args.episodes, args.seed, **kwargs)
     evaluate.print_table(result)
     evaluate.main_json(result, args.json)
     return 0
+
+
+def _robustness(args: argparse.Namespace) -> int:
+    from srl_gym import robustness
+
+    return robustness.run(args)
 
 
 def _collect(args: argparse.Namespace) -> int:
@@ -114,7 +122,20 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--episodes", type=int, default=10)
     ev.add_argument("--seed", type=int, default=0, help="first episode seed")
     ev.add_argument("--json", help="write the per-episode results and summary here")
+    ev.add_argument("--perturbation", help="perturbation preset: none | mild | harsh (docs/perturbations.md)")
+    ev.add_argument("--perturbation-json", help="perturbation fields as a JSON object, over the preset")
+    ev.add_argument("--perturb", action="append", metavar="FIELD=VALUE", help="one field (repeat)")
     ev.set_defaults(func=_evaluate)
+
+    rb = commands.add_parser("robustness", help="sweep perturbations one family at a time: JSON + plot")
+    rb.add_argument("--env", required=True, help="env id, e.g. srl_gym/Trace-v0")
+    rb.add_argument("--policy", default="expert", help="expert | random | zero | path to a saved SB3 model")
+    rb.add_argument("--levels", default="0,1,2,4", help="multiples of the mild preset (default 0,1,2,4)")
+    rb.add_argument("--families", default=None, help="comma-separated subset of the families (default all)")
+    rb.add_argument("--episodes", type=int, default=100, help="episodes per point (default 100)")
+    rb.add_argument("--seed", type=int, default=10_000, help="first episode seed (default 10000)")
+    rb.add_argument("--out", default="results/robustness/sweep", help="path stem of the .json and .png")
+    rb.set_defaults(func=_robustness)
 
     co = commands.add_parser("collect", help="record expert episodes as a Minari dataset (srl_gym.datasets)")
     co.add_argument("--policy", default="expert", choices=("expert",), help="who acts (default expert)")

@@ -1,6 +1,7 @@
 """``srl-gym evaluate``: N seeded episodes of a policy (``expert``, ``random``, ``zero`` or a saved
 SB3 model) on an env id; success rate, return, largest y–z tracing error, robot–human contacts,
-episode length and wall time per episode."""
+episode length and wall time per episode. ``perturbation`` (a preset name or a dict of fields over one,
+docs/perturbations.md) perturbs the env; :func:`perturbation_arg` builds it from the command line."""
 
 from __future__ import annotations
 
@@ -67,8 +68,35 @@ def _finite_or_none(x: Any) -> float | None:
     return float(x) if x is not None and np.isfinite(x) else None
 
 
+def perturbation_arg(preset: str | None, fields_json: str | None, fields: list[str] | None) -> Any:
+    """The env's ``perturbation`` from ``--perturbation PRESET``, ``--perturbation-json '{...}'`` and
+    ``--perturb key=value`` (repeatable): the preset name alone, or a dict of the fields over it;
+    ``None`` when nothing is given. A malformed field raises ``ValueError``."""
+    over: dict[str, Any] = {}
+    if fields_json:
+        try:
+            parsed = json.loads(fields_json)
+        except json.JSONDecodeError as e:
+            raise ValueError(f"--perturbation-json must be a JSON object of fields: {e}") from None
+        if not isinstance(parsed, dict):
+            raise ValueError(f"--perturbation-json must be a JSON object of fields, got {parsed!r}")
+        over.update(parsed)
+    for item in fields or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--perturb takes key=value (e.g. mocap_latency_steps=2), got {item!r}")
+        try:
+            over[key] = json.loads(value)
+        except json.JSONDecodeError:
+            raise ValueError(f"--perturb {key}: the value must be a number, got {value!r}") from None
+    if not over:
+        return preset
+    return {"preset": preset or "none", **over}
+
+
 def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwargs: Any) -> dict[str, Any]:
-    """Runs ``episodes`` episodes, seeds ``seed .. seed + episodes − 1``; per-episode rows and a summary."""
+    """Runs ``episodes`` episodes, seeds ``seed .. seed + episodes − 1``; per-episode rows and a summary.
+    ``env_kwargs`` go to ``gymnasium.make`` (e.g. ``perturbation="mild"``)."""
     env = gym.make(env_id, **env_kwargs)
     act, reset = _policy(policy, env, seed)
     rows = []
@@ -107,6 +135,7 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
         "policy": policy,
         "env": env_id,
         "episodes": episodes,
+        "perturbation": env_kwargs.get("perturbation") or "none",
         "success_rate": float(arr("success").mean()),
         "return_mean": float(arr("return").mean()),
         "return_std": float(arr("return").std()),
@@ -126,7 +155,7 @@ def print_table(result: dict[str, Any]) -> None:
     """Prints the summary."""
     s = result["summary"]
     track = s["max_tracking_error_yz_m"]
-    print(f"{s['policy']} on {s['env']}, {s['episodes']} episodes")
+    print(f"{s['policy']} on {s['env']}, {s['episodes']} episodes, perturbation {s['perturbation']}")
     print(f"  success rate            {100 * s['success_rate']:.1f} %")
     print(f"  return                  {s['return_mean']:.1f} ± {s['return_std']:.1f}")
     print(f"  episode length          {s['length_mean']:.0f} steps")

@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 
 use crate::control::cascade_pid;
 use crate::dynamics::{rnea, BaseMotion};
-use crate::env::action::{arm_channels_mut, ActionCodec, GRIPPER_CHANNEL};
+use crate::env::action::{arm_channels_mut, ActionCodec, JointCommand, GRIPPER_CHANNEL};
 use crate::env::config::ControlMode;
 use crate::model::NQ;
 use crate::scene::avatar::GRAVITY;
@@ -16,6 +16,18 @@ use super::observed::Observed;
 use super::policy::{unwrap_to, Expert};
 
 impl Expert {
+    /// Under action latency, encodes arm `a`'s joint change from the targets the commands already sent
+    /// will have set when this one arrives (not from the observed ones, which lag behind: encoding from
+    /// them would send each pending change again), and records what this command will set.
+    fn encode_delayed(&mut self, o: &Observed, a: usize, ch: &mut [f32]) {
+        let sent = self.sent_targets.get_or_insert(o.joint_target);
+        self.codec
+            .encode_joint_delta(&self.targets[a], &sent[a], ch);
+        if let JointCommand::Target(t) = self.codec.decode_arm(ch, &o.q[a], &sent[a]).joints {
+            sent[a] = t;
+        }
+    }
+
     /// Writes the 16 action channels that command the current targets, given observation `o`.
     pub(super) fn compose(&mut self, o: &Observed, action: &mut [f32]) {
         let lift_acc = (o.channel_velocities[0] - self.prev_lift_velocity) / self.control_dt;
@@ -23,6 +35,7 @@ impl Expert {
             let ch = arm_channels_mut(action, a);
             ch[GRIPPER_CHANNEL] = ActionCodec::encode_gripper(self.gripper[a]);
             match self.codec.mode() {
+                ControlMode::JointDelta if self.action_latency > 0 => self.encode_delayed(o, a, ch),
                 ControlMode::JointDelta => {
                     self.codec
                         .encode_joint_delta(&self.targets[a], &o.joint_target[a], ch);

@@ -61,6 +61,10 @@ pub struct ExpertOptions {
     pub null_space_step: f64,
     /// Seed of the expert's own RNG (planner, IK restarts).
     pub seed: u64,
+    /// Lead the tracer by the configuration's known latencies as well (docs/perturbations.md): the
+    /// motion-capture latency and the action latency, in control periods, are added to `lookahead`,
+    /// as a prototype's controller would add its measured latency. No effect without them.
+    pub compensate_latency: bool,
 }
 
 impl Default for ExpertOptions {
@@ -81,6 +85,7 @@ impl Default for ExpertOptions {
             null_space_step: 0.0,
             max_joint_jump: 0.02,
             seed: 0,
+            compensate_latency: true,
         }
     }
 }
@@ -140,6 +145,11 @@ pub struct Expert {
     pub plans: Vec<PlanRecord>,
     /// The last decoded observation.
     pub last: Option<Observed>,
+    /// The environment's action latency (env steps, from its perturbation configuration).
+    pub(super) action_latency: usize,
+    /// Under action latency: the joint targets the commands sent so far will have set when this
+    /// one arrives (the observed targets lag behind them); `None` until the episode's first command.
+    pub(super) sent_targets: Option<[[f64; NQ]; 2]>,
 }
 
 /// `q` with each continuous joint moved by whole turns to lie within π of `reference`.
@@ -159,11 +169,17 @@ pub(super) fn unwrap_to(
 
 impl Expert {
     /// An expert for environments built with `config`.
-    pub fn new(config: &EnvConfig, options: ExpertOptions) -> Result<Self> {
+    pub fn new(config: &EnvConfig, mut options: ExpertOptions) -> Result<Self> {
+        let control_dt = config.dt * config.frame_skip as f64;
+        let p = &config.perturbation;
+        let latency_steps = p.mocap_latency_steps + p.action_latency_steps;
+        if options.compensate_latency && latency_steps > 0 {
+            options.lookahead += latency_steps as f64 * control_dt;
+        }
         let scene = PlanningScene::new(config.tube, &[])?;
         let layout = ObservationLayout::new();
         Ok(Self {
-            control_dt: config.dt * config.frame_skip as f64,
+            control_dt,
             codec: ActionCodec::new(&scene.arm, config),
             index: ObservationIndex::new(&layout),
             ik: IkWorkspace::new(&scene.arm),
@@ -183,6 +199,8 @@ impl Expert {
             plans: Vec::new(),
             last: None,
             options,
+            action_latency: p.action_latency_steps,
+            sent_targets: None,
         })
     }
 
@@ -194,6 +212,7 @@ impl Expert {
         self.trace_s = None;
         self.plans.clear();
         self.last = None;
+        self.sent_targets = None;
         self.rng = ChaCha8Rng::seed_from_u64(self.options.seed);
     }
 

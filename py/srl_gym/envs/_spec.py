@@ -142,6 +142,10 @@ ARGUMENTS = """
     ``gravity_feedforward``  True            RNEA gravity feed-forward in the built-in PID
     ``max_joint_delta``     0.05             joint-target change per step at action 1 (rad)
     ``tube``                (see core)       dict: ``length`` 2.5 m, ``radius`` 0.02 m, ``mass`` 1.6 kg...
+    ``perturbation``        ``"none"``       sensor noise, delays, disturbances, model mismatch: a preset
+                                             (``"none"``, ``"mild"``, ``"harsh"``) or a dict of fields
+                                             over one (``{"preset": "mild", "mocap_latency_steps": 2}``),
+                                             drawn from the reset seed (docs/perturbations.md)
     ``render_mode``         None             ``"rgb_array"`` or ``"human"`` (Matplotlib window: the
                                              ``human`` extra, ``pip install "srl-gym[human]"``)
     ``width``, ``height``   480, 480         frame size (px)

@@ -36,6 +36,7 @@ CONFIG_KWARGS = (
     "gravity_feedforward",
     "max_joint_delta",
     "tube",
+    "perturbation",
 )
 #: Values of ``control_mode`` (the core's).
 CONTROL_MODES: tuple[str, ...] = _core.CONTROL_MODES
@@ -98,6 +99,11 @@ def config_overrides(**kwargs: Any) -> dict[str, Any]:
             continue
         if key in ("randomization", "reward_weights", "tube") and not isinstance(value, dict):
             raise ValueError(f"{key} must be a dict of fields, got {type(value).__name__}")
+        if key == "perturbation" and not isinstance(value, str | dict):
+            raise ValueError(
+                "perturbation must be a preset name ('none', 'mild', 'harsh') or a dict of fields, "
+                f"got {type(value).__name__}"
+            )
         out[_RENAMED.get(key, key)] = dict(value) if isinstance(value, dict) else value
     if kwargs.get("randomize") is not None:
         out.setdefault("randomization", {})["enabled"] = bool(kwargs["randomize"])
@@ -232,6 +238,7 @@ class SrlEnv(gym.Env[np.ndarray, np.ndarray]):
         gravity_feedforward: bool | None = None,
         max_joint_delta: float | None = None,
         tube: dict[str, float] | None = None,
+        perturbation: str | dict[str, Any] | None = None,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -252,6 +259,7 @@ class SrlEnv(gym.Env[np.ndarray, np.ndarray]):
             gravity_feedforward=gravity_feedforward,
             max_joint_delta=max_joint_delta,
             tube=tube,
+            perturbation=perturbation,
         )
         overrides["max_episode_steps"] = NO_LIMIT
         self._overrides_json = json.dumps(overrides)

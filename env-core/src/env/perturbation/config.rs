@@ -344,6 +344,16 @@ pub fn expand_preset(overrides: &mut serde_json::Value) -> Result<()> {
                 allowed: allowed.join(", "),
             });
         }
+        // Counts must be whole non-negative numbers, the rest numbers: name the field, not the config.
+        let whole = base.get(&k).is_some_and(|d| d.is_u64());
+        if !(v.is_u64() || (!whole && v.is_number())) {
+            let kind = if whole { "an integer >= 0" } else { "a number" };
+            return Err(Error::InvalidOption {
+                name: format!("perturbation.{k}"),
+                value: v.to_string(),
+                allowed: kind.into(),
+            });
+        }
         base.insert(k, v);
     }
     *slot = serde_json::Value::Object(base);

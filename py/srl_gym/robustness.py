@@ -1,0 +1,163 @@
+"""``srl-gym robustness``: one perturbation at a time over a grid of levels (docs/perturbations.md).
+
+Each *family* of perturbation fields (encoders, the tracked worker, delays, disturbances, model
+mismatch) is switched on alone at ``level`` × its ``"mild"`` value (counts such as latencies are
+rounded), every other field zero; level 0 is the unperturbed env, level 1 the family's share of
+``"mild"``. The presets ``"none"``, ``"mild"`` and ``"harsh"`` are measured as well. For each point:
+success rate, worst (largest over the episodes) and median y–z tracing error, and the failure counts
+by ``info["failure"]``. Writes JSON and a PNG (success rate and worst tracing error vs level).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from . import _core, evaluate
+
+
+def preset(name: str) -> dict[str, Any]:
+    """The fields of a perturbation preset, as the Rust core defines them."""
+    config = _core.Env("reach", json.dumps({"perturbation": name})).config_json
+    return dict(json.loads(config)["perturbation"])
+
+
+#: Fields that are counts (rounded when scaled).
+COUNTS = ("mocap_latency_steps", "action_latency_steps", "control_delay_substeps")
+
+#: Fields that are shapes, not strengths: kept at their mild value whenever the family is on.
+SHAPES = ("tube_impulse_duration", "hand_jerk_duration")
+
+#: The families swept one at a time, each a set of fields.
+FAMILIES: dict[str, tuple[str, ...]] = {
+    "encoders": ("encoder_angle_noise", "encoder_velocity_noise"),
+    "mocap": ("hand_position_noise", "hand_velocity_noise", "mocap_latency_steps", "mocap_dropout"),
+    "delays": ("action_latency_steps", "control_delay_substeps"),
+    "disturbances": (
+        "tube_impulse_rate",
+        "tube_impulse_force",
+        "tube_impulse_duration",
+        "hand_jerk_rate",
+        "hand_jerk_amplitude",
+        "hand_jerk_duration",
+    ),
+    "mismatch": (
+        "tube_mass_spread",
+        "gripper_payload",
+        "joint_friction",
+        "armature_spread",
+        "pid_gain_spread",
+    ),
+}
+
+#: Default levels (multiples of the mild values).
+LEVELS = (0.0, 1.0, 2.0, 4.0)
+
+
+def family_fields(family: str, level: float) -> dict[str, Any]:
+    """The perturbation fields of ``family`` at ``level`` × mild (over preset ``"none"``)."""
+    if family not in FAMILIES:
+        raise ValueError(f"unknown perturbation family {family!r}; allowed: {', '.join(FAMILIES)}")
+    if not level >= 0.0:
+        raise ValueError(f"a level must be >= 0, got {level!r}")
+    out: dict[str, Any] = {"preset": "none"}
+    if level == 0.0:
+        return out
+    mild = preset("mild")
+    for name in FAMILIES[family]:
+        if name in SHAPES:
+            out[name] = mild[name]
+        elif name in COUNTS:
+            out[name] = max(1, round(mild[name] * level))
+        else:
+            out[name] = mild[name] * level
+    return out
+
+
+def _point(policy: str, env_id: str, episodes: int, seed: int, perturbation: Any) -> dict[str, Any]:
+    s = evaluate.evaluate(policy, env_id, episodes, seed, perturbation=perturbation)["summary"]
+    keep = ("success_rate", "max_tracking_error_yz_m", "median_max_tracking_error_yz_m", "failures")
+    return {k: s[k] for k in keep} | {"episodes": episodes, "perturbation": perturbation}
+
+
+def robustness(
+    env_id: str,
+    policy: str,
+    levels: tuple[float, ...] = LEVELS,
+    families: tuple[str, ...] = tuple(FAMILIES),
+    episodes: int = 100,
+    seed: int = 10_000,
+    presets: tuple[str, ...] = ("none", "mild", "harsh"),
+    progress: bool = True,
+) -> dict[str, Any]:
+    """The sweep: ``{"presets": {name: point}, "families": {family: [point per level]}}``; every point
+    on the same seeds ``seed .. seed + episodes − 1``."""
+    for f in families:
+        family_fields(f, 1.0)  # checks the names before any episode runs
+    out: dict[str, Any] = {"env": env_id, "policy": policy, "seed": seed, "levels": list(levels)}
+    out["presets"] = {}
+    for name in presets:
+        out["presets"][name] = _point(policy, env_id, episodes, seed, name)
+        if progress:
+            print(f"{name:>14}: {_line(out['presets'][name])}", flush=True)
+    out["families"] = {}
+    baseline = out["presets"].get("none")
+    for family in families:
+        rows = []
+        for level in levels:
+            if level == 0.0 and baseline is not None:
+                point = dict(baseline)
+            else:
+                point = _point(policy, env_id, episodes, seed, family_fields(family, level))
+            rows.append(point | {"level": level})
+            if progress:
+                print(f"{family:>14} × {level:g}: {_line(point)}", flush=True)
+        out["families"][family] = rows
+    return out
+
+
+def _line(point: dict[str, Any]) -> str:
+    worst = point["max_tracking_error_yz_m"]
+    worst_mm = "—" if worst is None else f"{1000 * worst:.1f} mm"
+    return (
+        f"success {100 * point['success_rate']:.0f} %, worst tracing {worst_mm}, failures {point['failures']}"
+    )
+
+
+def plot(result: dict[str, Any], path: str | Path) -> None:
+    """Success rate and worst tracing error vs level, one line per family (Matplotlib, Agg)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax_s, ax_e) = plt.subplots(1, 2, figsize=(10, 4))
+    for family, rows in result["families"].items():
+        levels = [r["level"] for r in rows]
+        ax_s.plot(levels, [100 * r["success_rate"] for r in rows], "o-", label=family)
+        errors = [1000 * r["max_tracking_error_yz_m"] if r["max_tracking_error_yz_m"] else None for r in rows]
+        ax_e.plot(levels, [e if e is not None else float("nan") for e in errors], "o-", label=family)
+    ax_s.set(xlabel="level (× the mild preset's value)", ylabel="success rate (%)", ylim=(-5, 105))
+    ax_e.set(xlabel="level (× the mild preset's value)", ylabel="worst y–z tracing error (mm)")
+    ax_e.axhline(20, color="grey", ls=":", lw=1)
+    ax_s.legend(fontsize=8)
+    title = f"{result['policy']} on {result['env']}"
+    fig.suptitle(title + f", {next(iter(result['presets'].values()))['episodes']} seeds per point")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run(args: Any) -> int:
+    """``srl-gym robustness``: the sweep, its table, JSON and plot."""
+    levels = tuple(float(v) for v in args.levels.split(","))
+    families = tuple(args.families.split(",")) if args.families else tuple(FAMILIES)
+    result = robustness(args.env, args.policy, levels, families, args.episodes, args.seed)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with open(out.with_suffix(".json"), "w") as f:
+        json.dump(result, f, indent=2, allow_nan=False)
+    plot(result, out.with_suffix(".png"))
+    print(f"wrote {out.with_suffix('.json')} and {out.with_suffix('.png')}")
+    return 0

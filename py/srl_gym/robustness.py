@@ -78,7 +78,13 @@ def family_fields(family: str, level: float) -> dict[str, Any]:
 def _point(policy: str, env_id: str, episodes: int, seed: int, perturbation: Any) -> dict[str, Any]:
     s = evaluate.evaluate(policy, env_id, episodes, seed, perturbation=perturbation)["summary"]
     keep = ("success_rate", "max_tracking_error_yz_m", "median_max_tracking_error_yz_m", "failures")
-    return {k: s[k] for k in keep} | {"episodes": episodes, "perturbation": perturbation}
+    # Episodes that neither succeeded nor failed ran into the time limit.
+    timed_out = episodes - round(s["success_rate"] * episodes) - sum(s["failures"].values())
+    return {k: s[k] for k in keep} | {
+        "episodes": episodes,
+        "timed_out": timed_out,
+        "perturbation": perturbation,
+    }
 
 
 def robustness(
@@ -126,7 +132,8 @@ def _line(point: dict[str, Any]) -> str:
 
 
 def plot(result: dict[str, Any], path: str | Path) -> None:
-    """Success rate and worst tracing error vs level, one line per family (Matplotlib, Agg)."""
+    """Success rate, and the worst and median episode's largest tracing error, vs level, one colour per
+    family (Matplotlib, Agg)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -136,11 +143,23 @@ def plot(result: dict[str, Any], path: str | Path) -> None:
     for family, rows in result["families"].items():
         levels = [r["level"] for r in rows]
         ax_s.plot(levels, [100 * r["success_rate"] for r in rows], "o-", label=family)
-        errors = [1000 * r["max_tracking_error_yz_m"] if r["max_tracking_error_yz_m"] else None for r in rows]
-        ax_e.plot(levels, [e if e is not None else float("nan") for e in errors], "o-", label=family)
+        for key, style in (("max_tracking_error_yz_m", "o-"), ("median_max_tracking_error_yz_m", "s--")):
+            mm = [1000 * r[key] if r[key] is not None else float("nan") for r in rows]
+            color = ax_s.lines[-1].get_color()
+            ax_e.plot(levels, mm, style, color=color, label=family if style == "o-" else None)
     ax_s.set(xlabel="level (× the mild preset's value)", ylabel="success rate (%)", ylim=(-5, 105))
-    ax_e.set(xlabel="level (× the mild preset's value)", ylabel="worst y–z tracing error (mm)")
-    ax_e.axhline(20, color="grey", ls=":", lw=1)
+    ax_e.set(
+        xlabel="level (× the mild preset's value)",
+        ylabel="largest y–z tracing error (mm)",
+        title="worst (circles) and median (squares) episode",
+    )
+    traced = any(
+        r["max_tracking_error_yz_m"] is not None for rows in result["families"].values() for r in rows
+    )
+    if traced:
+        ax_e.axhline(20, color="grey", ls=":", lw=1)
+    else:
+        ax_e.text(0.5, 0.5, "no tracing stages in this task", ha="center", transform=ax_e.transAxes)
     ax_s.legend(fontsize=8)
     title = f"{result['policy']} on {result['env']}"
     fig.suptitle(title + f", {next(iter(result['presets'].values()))['episodes']} seeds per point")

@@ -129,7 +129,8 @@ def evaluate(
         model_ref = ray.put(model)
         refs = [task.remote(name, model_ref, env_id, piece, seed, env_kwargs) for piece in pieces]
         rows = [row for chunk in ray.get(refs) for row in chunk]
-    return {"summary": local.summarize(policy, env_id, rows), "episodes": rows}
+    summary = local.summarize(policy, env_id, rows, env_kwargs.get("perturbation"))
+    return {"summary": summary, "episodes": rows}
 
 
 def _collect_chunk(env_id: str, control_mode: str, seeds: list[int]) -> list[tuple[Any, bool]]:

@@ -9,6 +9,8 @@ use crate::scene::grasp::GraspModel;
 use crate::scene::tube::TubeModel;
 use crate::task::TaskVariant;
 
+use super::perturbation::{expand_preset, Perturbation};
+
 /// How the 16 action channels drive the arms.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -167,6 +169,9 @@ pub struct EnvConfig {
     /// Largest elbow swivel per step in `ee_delta` mode (rad; channel 6 × this).
     #[serde(default = "default_max_ee_swivel")]
     pub max_ee_swivel: f64,
+    /// Sensor noise, delays, disturbances and model mismatch (docs/perturbations.md); none by default.
+    #[serde(default)]
+    pub perturbation: Perturbation,
 }
 
 /// Default of [`EnvConfig::max_ee_delta`] (measured on the expert, docs/action.md#ee_delta).
@@ -206,6 +211,7 @@ impl EnvConfig {
             grasp: GraspModel::default(),
             max_ee_delta: DEFAULT_MAX_EE_DELTA,
             max_ee_swivel: DEFAULT_MAX_EE_SWIVEL,
+            perturbation: Perturbation::NONE,
         }
     }
 
@@ -339,6 +345,7 @@ impl EnvConfig {
             value: e,
             allowed: "positive sizes and mass".into(),
         })?;
+        self.perturbation.validate()?;
         Ok(())
     }
 }
@@ -383,12 +390,13 @@ impl EnvConfig {
     /// [`Error::InvalidOption`] naming the field for unknown fields, wrongly typed values or values that
     /// fail [`EnvConfig::validate`].
     pub fn from_overrides(task: TaskVariant, overrides: &str) -> Result<Self> {
-        let over: serde_json::Value =
+        let mut over: serde_json::Value =
             serde_json::from_str(overrides).map_err(|e| Error::InvalidOption {
                 name: "overrides".into(),
                 value: e.to_string(),
                 allowed: "a JSON object".into(),
             })?;
+        expand_preset(&mut over)?;
         let mut base = serde_json::to_value(Self::for_task(task)).expect("config serialises");
         merge("", &mut base, &over)?;
         let config: Self = serde_json::from_value(base).map_err(|e| Error::InvalidOption {

@@ -209,6 +209,7 @@ pub(crate) fn initial_state(
         prev_potential: None,
         lifted: stage >= Stage::Raise,
         ee_goal: None,
+        perturbation: None,
     };
     // The tube and the hands holding it.
     let right = state.avatar.hand(Side::Right);

@@ -14,6 +14,7 @@ use crate::scene::tube::TubeState;
 use crate::task::Stage;
 
 use super::failure::Failure;
+use super::perturbation::PerturbationState;
 use super::script::{EpisodeParams, ScriptState};
 
 /// Outcome flags of the episode so far.
@@ -162,6 +163,10 @@ pub struct SimState {
     /// and in the other modes, where it is not written to the state JSON).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ee_goal: Option<[EeGoal; 2]>,
+    /// The perturbations' state (`None` without perturbations; then absent from the JSON, so states
+    /// written before perturbations existed load unchanged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub perturbation: Option<PerturbationState>,
 }
 
 /// One arm's task-space goal of an env step in `ee_delta` mode (arm base frame): within the step the

@@ -138,3 +138,17 @@ def test_robustness_sweep_writes_json_and_plot(tmp_path) -> None:
     assert [r["level"] for r in result["families"]["encoders"]] == [0.0, 1.0]
     robustness.plot(result, tmp_path / "sweep.png")
     assert (tmp_path / "sweep.png").stat().st_size > 1000
+
+
+def test_a_perturbed_env_pickles_and_continues_identically() -> None:
+    import pickle
+
+    env = gym.make("srl_gym/Trace-v0", perturbation="harsh").unwrapped
+    env.reset(seed=4)
+    for _ in range(5):
+        env.step(ZERO)
+    copy = pickle.loads(pickle.dumps(env))
+    assert copy.config["perturbation"] == robustness.preset("harsh")
+    for _ in range(10):
+        a, b = env.step(ZERO)[0], copy.step(ZERO)[0]
+        assert a.tobytes() == b.tobytes()

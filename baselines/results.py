@@ -1,8 +1,10 @@
-"""Comparison table (markdown) from evaluation JSONs: expert vs PPO vs SAC vs random per env id.
+"""Comparison table (markdown) from evaluation JSONs: the expert vs the imitation learners, PPO, SAC and
+random actions per env id, with each env's target verdict.
 
     python baselines/results.py --results baselines/results --out baselines/results/table.md
 
-Reads every ``eval_*.json`` written by :mod:`evaluate`. Learned policies are grouped by (env, label):
+Reads every ``eval_*.json`` written by :mod:`evaluate` (and the ``train_<run>.json`` beside
+``eval_<run>.json``: training wall time and samples). Learned policies are grouped by (env, label):
 each training seed is one sample; the table shows mean ± std over seeds of the per-seed values
 (success rate, mean return, mean episode length; contacts as the total). Expert / random are one
 evaluation each (std over episodes is given for the return instead).
@@ -18,12 +20,38 @@ from pathlib import Path
 
 import numpy as np
 
-ORDER = {"expert": 0, "ppo": 1, "ppo-shaped": 2, "sac": 3, "random": 4, "zero": 5}
+#: Row order inside an env: the expert, the imitation learners, PPO / SAC, then the reference policies.
+ORDER = [
+    "expert",
+    "bc",
+    "dagger",
+    "bc-ppo",
+    "ppo",
+    "ppo-shaped",
+    "ppo-ee",
+    "sac",
+    "sac-shaped",
+    "random",
+    "zero",
+]
 ENV_ORDER = ["Reach", "Trace", "Secure", "Assembly"]
+REFERENCE = ("expert", "random", "zero")
+
+#: The issue's targets for the best learned policy per env: (success rate, worst y–z error in m or None).
+TARGETS = {"Reach": (0.95, None), "Trace": (0.95, 0.020), "Secure": (0.95, None), "Assembly": (0.90, 0.020)}
+#: Largest share of evaluation episodes with a robot–human contact that a target allows.
+CONTACT_SHARE = 0.01
 
 
 def load(results: Path) -> list[dict]:
-    return [json.loads(p.read_text()) for p in sorted(results.glob("eval_*.json"))]
+    """Every ``eval_*.json`` under ``results``, each with ``train`` (its ``train_<run>.json``, if any)."""
+    evals = []
+    for p in sorted(results.glob("eval_*.json")):
+        e = json.loads(p.read_text())
+        train = results / ("train_" + p.name.removeprefix("eval_"))
+        e["train"] = json.loads(train.read_text()) if train.exists() else None
+        evals.append(e)
+    return evals
 
 
 def pm(values: list[float], fmt: str, scale: float = 1.0) -> str:
@@ -33,20 +61,55 @@ def pm(values: list[float], fmt: str, scale: float = 1.0) -> str:
     return f"{format(v.mean(), fmt)} ± {format(v.std(), fmt)}"
 
 
+def _env(env_id: str) -> str:
+    return env_id.split("/")[-1].split("-")[0]
+
+
+def _order(label: str) -> int:
+    """Position of a label (``dagger-ee`` sorts with ``dagger``)."""
+    for i, name in enumerate(ORDER):
+        if label == name:
+            return i
+    for i, name in enumerate(ORDER):
+        if label.startswith(name + "-"):
+            return i
+    return len(ORDER)
+
+
+def contact_episodes(e: dict) -> int:
+    """Evaluation episodes with at least one robot–human contact step."""
+    return sum(1 for r in e["episodes"] if r["robot_human_contacts"] > 0)
+
+
+def meets_target(e: dict) -> bool | None:
+    """Whether one evaluation meets its env's target (``None``: the env has none)."""
+    s = e["summary"]
+    if _env(s["env"]) not in TARGETS:
+        return None
+    success, worst = TARGETS[_env(s["env"])]
+    tracing_ok = worst is None or (
+        s["max_tracking_error_yz_m"] is not None and s["max_tracking_error_yz_m"] <= worst
+    )
+    contacts_ok = contact_episodes(e) <= CONTACT_SHARE * s["episodes"]
+    return s["success_rate"] >= success and tracing_ok and contacts_ok
+
+
 def table(evals: list[dict]) -> str:
+    """The markdown comparison table, one row per (env, label), and the per-env target verdicts."""
     groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
     for e in evals:
         s = e["summary"]
         groups[(s["env"], s.get("label") or s["policy"])].append(e)
 
-    def key(k: tuple[str, str]) -> tuple[int, int]:
-        env = k[0].split("/")[-1].split("-")[0]
-        return (ENV_ORDER.index(env) if env in ENV_ORDER else 99, ORDER.get(k[1], 9))
+    def key(k: tuple[str, str]) -> tuple[int, int, str]:
+        env = _env(k[0])
+        return (ENV_ORDER.index(env) if env in ENV_ORDER else 99, _order(k[1]), k[1])
 
     lines = [
-        "| env | policy | seeds | episodes | success rate (%) | return | episode length (steps) | "
-        "y–z error, largest / median (mm) | robot–human contacts | failures |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| env | policy | control | seeds | episodes | success (%) | return | length (steps) | "
+        "y–z error, worst / median (mm) | episodes with contact | furthest stage, max / median | "
+        "inference (ms/step) | training wall (min) | training samples | target |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for k in sorted(groups, key=key):
         env, label = k
@@ -67,16 +130,51 @@ def table(evals: list[dict]) -> str:
             track = f"{pm(tr, '.1f', 1000)} / {pm(med, '.1f', 1000)}"
         else:
             track = "–"
-        fails: dict[str, int] = defaultdict(int)
-        for s in ss:
-            for f, n in (s.get("failures") or {}).items():
-                fails[f] += n
-        failures = ", ".join(f"{f} {n}" for f, n in sorted(fails.items(), key=lambda x: -x[1])) or "–"
-        contacts = sum(s["robot_human_contacts"] for s in ss)
-        learned = label not in ("expert", "random", "zero")
+        contacts = sum(contact_episodes(e) for e in es)
+        if all("furthest_stage_max" in s for s in ss):
+            median_stage = pm([s["furthest_stage_median"] for s in ss], "g")
+            stage = f"{max(s['furthest_stage_max'] for s in ss)} / {median_stage}"
+            think = pm([s["inference_ms_per_step_median"] for s in ss], ".3f")
+        else:
+            stage = think = "n/a"  # evaluated before these were recorded
+        learned = label not in REFERENCE
         seeds = ", ".join(str(s["train_seed"]) for s in ss) if learned else "–"
-        cells = [env, label, seeds, episodes, succ, ret, length, track, contacts, failures]
-        lines.append("| " + " | ".join(str(c) for c in cells) + " |")
+        trains = [e["train"] for e in es if e.get("train")]
+        if learned and len(trains) == n_seeds:
+            wall = pm([t["wall_s"] / 60 for t in trains], ".1f")
+            samples = pm([t.get("samples", t.get("timesteps", 0)) / 1e3 for t in trains], ".0f") + " k"
+        else:
+            wall = samples = "–"
+        verdicts = [meets_target(e) for e in es]
+        if not learned or verdicts[0] is None:
+            target = "–"
+        else:
+            target = "met" if all(verdicts) else "missed"
+        mode = ss[0].get("control_mode") or (ss[0].get("env_kwargs") or {}).get("control_mode", "joint_delta")
+        cells = [env, label, mode, seeds, episodes, succ, ret, length, track, contacts, stage, think, wall]
+        lines.append("| " + " | ".join(str(c) for c in [*cells, samples, target]) + " |")
+    lines.append("")
+    for env in ENV_ORDER:
+        learned = [
+            e
+            for e in evals
+            if _env(e["summary"]["env"]) == env and e["summary"].get("label") not in REFERENCE
+        ]
+        learned = [e for e in learned if e["summary"].get("label")]
+        if not learned:
+            continue
+        best = max(
+            learned,
+            key=lambda e: (e["summary"]["success_rate"], -(e["summary"]["max_tracking_error_yz_m"] or 0)),
+        )
+        s = best["summary"]
+        success, worst = TARGETS[env]
+        goal = f"≥ {100 * success:.0f} %" + (f", worst y–z ≤ {1000 * worst:.0f} mm" if worst else "")
+        verdict = "**met**" if meets_target(best) else "**missed**"
+        lines.append(
+            f"- {env}-v0 target ({goal}, contacts in ≤ {100 * CONTACT_SHARE:.0f} % of episodes): {verdict}; "
+            f"best learned: {s['label']} (train seed {s['train_seed']}), {100 * s['success_rate']:.0f} %."
+        )
     return "\n".join(lines) + "\n"
 
 

@@ -7,6 +7,11 @@ Hyperparameters come from ``--config`` (default ``baselines/configs/<algo>_<env>
 Writes into ``--out``: ``config.json`` (resolved), ``progress.csv`` (timesteps, wall_s, episodes,
 mean_return, success_rate over the last 20 episodes), ``checkpoints/``, and ``final_model.zip``.
 Training stops at ``--timesteps`` or at ``--wall-minutes``, whichever comes first.
+
+BC→PPO: a config with ``"init_from": "path/to/bc_or_dagger.zip"`` starts PPO from that imitation model
+(its policy and normalisation; the config's hyperparameters, typically a low learning rate), with the
+log std set to ``"init_log_std"`` and, for ``"value_warmup_steps"``, only the value function trained
+first (the policy frozen), so that fine-tuning does not start with a random critic.
 """
 
 from __future__ import annotations
@@ -188,6 +193,38 @@ def make_callbacks(
     return CallbackList(cbs)
 
 
+def warm_start(path: str, venv, seed: int, hp: dict[str, Any], cfg: dict[str, Any]):
+    """PPO initialised from a BC/DAgger zip (:mod:`srl_gym.imitation`): its policy (and observation
+    normalisation) with the config's PPO hyperparameters, the Gaussian's log std set to ``init_log_std``
+    (a small exploration noise, so the first rollouts are the imitation policy's own)."""
+    import torch
+    from stable_baselines3 import PPO
+
+    hp = {k: v for k, v in hp.items() if k != "policy_kwargs"}  # the policy's shape is the zip's
+    model = PPO.load(path, env=venv, device="cpu", seed=seed, **hp)
+    if "init_log_std" in cfg:
+        with torch.no_grad():
+            model.policy.log_std.fill_(float(cfg["init_log_std"]))
+    return model
+
+
+class frozen_policy:
+    """Context manager: the policy's own parameters (action net, its MLP branch, log std) get no
+    gradient, so PPO's updates inside train only the value function."""
+
+    def __init__(self, model) -> None:
+        p = model.policy
+        self.params = [*p.mlp_extractor.policy_net.parameters(), *p.action_net.parameters(), p.log_std]
+
+    def __enter__(self) -> None:
+        for q in self.params:
+            q.requires_grad_(False)
+
+    def __exit__(self, *exc: object) -> None:
+        for q in self.params:
+            q.requires_grad_(True)
+
+
 def train(
     algo: str,
     env_id: str,
@@ -216,7 +253,13 @@ def train(
     hp = dict(cfg["hyperparams"])
     if "net_arch" in hp:  # shorthand
         hp.setdefault("policy_kwargs", {})["net_arch"] = hp.pop("net_arch")
-    model = cls("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **hp)
+    init = cfg.get("init_from")
+    if init:
+        model = warm_start(init, venv, seed, hp, cfg)
+    else:
+        model = cls("MlpPolicy", venv, seed=seed, device="cpu", verbose=0, **hp)
+    # saved in the zip: `srl-gym evaluate --policy model.zip` then runs it in this control mode
+    model.srl_gym_control_mode = cfg["env_kwargs"].get("control_mode", "joint_delta")
     resolved = {
         "algo": algo,
         "env": env_id,
@@ -229,7 +272,13 @@ def train(
     (out / "config.json").write_text(json.dumps(resolved, indent=2))
     callbacks = make_callbacks(out, n_envs, wall_minutes, cfg, timesteps, progress)
     t0 = time.perf_counter()
-    model.learn(total_timesteps=timesteps, callback=callbacks)
+    warmup = int(cfg.get("value_warmup_steps", 0)) if init else 0
+    if warmup:
+        with frozen_policy(model):  # the value net learns the imitation policy's returns first
+            model.learn(total_timesteps=warmup, callback=callbacks)
+    model.learn(
+        total_timesteps=max(timesteps - warmup, 1), callback=callbacks, reset_num_timesteps=not warmup
+    )
     wall = time.perf_counter() - t0
     model.save(out / "final_model.zip")
     summary = {

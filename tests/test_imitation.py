@@ -37,7 +37,7 @@ def test_bc_loss_falls_and_model_round_trips(dataset, tmp_path):
     obs, _ = datasets.to_arrays(dataset)
     extractor = model.policy.features_extractor
     assert isinstance(extractor, imitation.NormalizingExtractor)
-    np.testing.assert_allclose(extractor.mean.numpy(), obs.mean(0), rtol=1e-4, atol=1e-5)
+    np.testing.assert_allclose(extractor.mean.numpy()[: obs.shape[1]], obs.mean(0), rtol=1e-4, atol=1e-5)
     path = tmp_path / "bc.zip"
     model.save(path)
     loaded = PPO.load(path, device="cpu")
@@ -45,6 +45,37 @@ def test_bc_loss_falls_and_model_round_trips(dataset, tmp_path):
     np.testing.assert_array_equal(
         loaded.predict(obs[:64], deterministic=True)[0], model.predict(obs[:64], deterministic=True)[0]
     )
+
+
+def test_relative_features_are_point_minus_tcp_and_old_zips_still_load(dataset, tmp_path):
+    obs, _ = datasets.to_arrays(dataset)
+    env = gym.make(ENV)
+    layout = env.unwrapped.observation_layout
+    env.close()
+    pairs = imitation.relative_indices(layout)
+    assert len(pairs) == len(imitation.RELATIVE_FIELDS) == 8
+    goal, tcp = layout["goal/main"][0], layout["main/tool_pos"][0]
+    assert pairs[0] == [goal, tcp]
+    x = imitation.with_relative(torch.as_tensor(obs[:5]), torch.as_tensor(pairs)).numpy()
+    assert x.shape == (5, obs.shape[1] + 24)
+    np.testing.assert_allclose(
+        x[:, obs.shape[1] : obs.shape[1] + 3], obs[:5, goal : goal + 3] - obs[:5, tcp : tcp + 3]
+    )
+    model, _ = imitation.behaviour_cloning(dataset, ENV, batches=2, seed=0, **SMALL)
+    extractor = model.policy.features_extractor
+    assert extractor.features_dim == obs.shape[1] + 24
+    # the normalisation statistics are those of the relative features over the data
+    full = imitation.with_relative(torch.as_tensor(obs), torch.as_tensor(pairs)).double().numpy()
+    np.testing.assert_allclose(extractor.mean.numpy(), full.mean(0), rtol=1e-4, atol=1e-5)
+    raw, _ = imitation.behaviour_cloning(dataset, ENV, batches=2, seed=0, features="raw", **SMALL)
+    assert raw.policy.features_extractor.features_dim == obs.shape[1]
+    raw.save(tmp_path / "raw.zip")
+    loaded = PPO.load(tmp_path / "raw.zip", device="cpu")
+    assert loaded.policy.features_extractor.features_dim == obs.shape[1]
+    with pytest.raises(ValueError, match="features must be one of"):
+        imitation.behaviour_cloning(dataset, ENV, batches=1, features="polar")
+    with pytest.raises(ValueError, match="relative pairs must index"):
+        imitation.NormalizingExtractor(env.observation_space, relative=[[134, 0]])
 
 
 def test_bc_nll_on_arrays_and_bad_arguments(dataset):
@@ -94,6 +125,31 @@ def test_one_dagger_round_labels_visited_steps_with_the_expert(dataset):
     np.testing.assert_array_equal(labels, expected)
 
 
+def test_dagger_on_round_can_stop_and_reset_options_pick_the_stage():
+    seen = []
+
+    def on_round(record, model):
+        seen.append((record["round"], model))
+        return False  # stop after the first round
+
+    result = imitation.dagger(
+        "srl_gym/Assembly-v0",
+        rounds=3,
+        episodes_per_round=1,
+        batches_per_round=2,
+        seed=3,
+        on_round=on_round,
+        reset_options={"stage": 7},
+        **SMALL,
+    )
+    assert [r for r, _ in seen] == [0] and len(result.rounds) == 1 and seen[0][1] is result.model
+    env = gym.make("srl_gym/Assembly-v0")
+    first, info = env.reset(seed=3, options={"stage": 7})
+    env.close()
+    assert info["stage"] == 7
+    np.testing.assert_array_equal(result.observations[0], first)
+
+
 def test_cli_bc_then_evaluate_writes_json(dataset, tmp_path):
     folder = tmp_path / "ds"
     assert cli.main(["collect", "--env", ENV, "--episodes", "1", "--out", str(folder), "--no-progress"]) == 0
@@ -104,11 +160,10 @@ def test_cli_bc_then_evaluate_writes_json(dataset, tmp_path):
     assert cli.main([*argv, "--json", str(out)]) == 0
     result = json.loads(out.read_text())
     assert result["summary"]["episodes"] == 1 and result["summary"]["env"] == ENV
-    assert (
-        len(result["episodes"]) == 1
-        and result["episodes"][0]["seed"] == 5
-        and result["episodes"][0]["length"] > 0
-    )
+    (episode,) = result["episodes"]
+    assert episode["seed"] == 5 and episode["length"] > 0
+    assert 2 <= episode["furthest_stage"] <= 8 and episode["inference_s_per_step"] > 0
+    assert result["summary"]["furthest_stage_max"] == episode["furthest_stage"]
 
 
 def test_load_model_falls_back_to_the_class_named_in_the_zip(tmp_path):

@@ -1,6 +1,7 @@
 """``srl-gym evaluate``: N seeded episodes of a policy (``expert``, ``random``, ``zero`` or a saved
 SB3 model) on an env id; success rate, return, largest y–z tracing error, robot–human contacts,
-episode length and wall time per episode."""
+episode length, wall time per episode, the furthest stage reached and the policy's inference time per
+step."""
 
 from __future__ import annotations
 
@@ -62,23 +63,49 @@ def load_model(path: str) -> Any:
     )
 
 
+#: Attribute of a saved model (kept in its zip's ``data``) naming the env ``control_mode`` it acts in.
+CONTROL_MODE_ATTRIBUTE = "srl_gym_control_mode"
+
+
+def control_mode_of(path: str) -> str | None:
+    """The ``control_mode`` a model zip was trained in (its :data:`CONTROL_MODE_ATTRIBUTE`), or ``None``
+    for a zip without one (or a policy name that is not a zip)."""
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as z:
+            mode = json.loads(z.read("data")).get(CONTROL_MODE_ATTRIBUTE)
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile):
+        return None
+    return mode if isinstance(mode, str) else None
+
+
 def _finite_or_none(x: Any) -> float | None:
     """``x`` as a float, or ``None`` (JSON null) if it is missing or not finite."""
     return float(x) if x is not None and np.isfinite(x) else None
 
 
 def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwargs: Any) -> dict[str, Any]:
-    """Runs ``episodes`` episodes, seeds ``seed .. seed + episodes − 1``; per-episode rows and a summary."""
+    """Runs ``episodes`` episodes, seeds ``seed .. seed + episodes − 1``; per-episode rows and a summary.
+    A model zip that names its ``control_mode`` (:func:`control_mode_of`) runs in it unless
+    ``env_kwargs`` sets one."""
+    if "control_mode" not in env_kwargs and (mode := control_mode_of(policy)) is not None:
+        env_kwargs = {**env_kwargs, "control_mode": mode}
     env = gym.make(env_id, **env_kwargs)
     act, reset = _policy(policy, env, seed)
     rows = []
     for k in range(episodes):
-        obs, _ = env.reset(seed=seed + k)
+        obs, info = env.reset(seed=seed + k)
         reset()
         ret, steps, cost, done = 0.0, 0, 0.0, False
+        furthest, think_s = int(info["stage"]), 0.0
         t0 = time.perf_counter()
         while not done:
-            obs, reward, terminated, truncated, info = env.step(act(obs))
+            t_act = time.perf_counter()
+            action = act(obs)
+            think_s += time.perf_counter() - t_act
+            obs, reward, terminated, truncated, info = env.step(action)
+            furthest = max(furthest, int(info["stage"]))
             ret += float(reward)
             cost += float(info["cost"])
             steps += 1
@@ -98,6 +125,9 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
                 "robot_human_contacts": int(cost),
                 "min_human_distance_m": _finite_or_none(m.get("min_human_distance")),
                 "wall_s": time.perf_counter() - t0,
+                # the furthest stage the episode reached (1…8) and the policy's own time per step
+                "furthest_stage": furthest,
+                "inference_s_per_step": think_s / max(steps, 1),
             }
         )
     env.close()
@@ -107,6 +137,7 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
         "policy": policy,
         "env": env_id,
         "episodes": episodes,
+        "control_mode": env_kwargs.get("control_mode", "joint_delta"),
         "success_rate": float(arr("success").mean()),
         "return_mean": float(arr("return").mean()),
         "return_std": float(arr("return").std()),
@@ -115,6 +146,9 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
         "median_max_tracking_error_yz_m": float(np.nanmedian(track)) if np.isfinite(track).any() else None,
         "robot_human_contacts": int(arr("robot_human_contacts").sum()),
         "wall_s_per_episode_median": float(np.median(arr("wall_s"))),
+        "furthest_stage_max": int(arr("furthest_stage").max()),
+        "furthest_stage_median": float(np.median(arr("furthest_stage"))),
+        "inference_ms_per_step_median": 1000 * float(np.median(arr("inference_s_per_step"))),
         "failures": {
             f: sum(1 for r in rows if r["failure"] == f) for f in {r["failure"] for r in rows if r["failure"]}
         },
@@ -137,6 +171,11 @@ def print_table(result: dict[str, Any]) -> None:
         )
     print(f"  robot–human contacts    {s['robot_human_contacts']}")
     print(f"  wall time per episode   {s['wall_s_per_episode_median']:.3f} s (median)")
+    print(
+        f"  furthest stage          {s['furthest_stage_max']} (median over episodes "
+        f"{s['furthest_stage_median']:g})"
+    )
+    print(f"  inference per step      {s['inference_ms_per_step_median']:.3f} ms (median)")
     if s["failures"]:
         print(f"  failures                {s['failures']}")
 

@@ -50,6 +50,8 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
+from srl_gym.evaluate import CONTROL_MODE_ATTRIBUTE
+
 #: Losses of :func:`behaviour_cloning`.
 LOSSES = ("mse", "nll")
 
@@ -58,14 +60,55 @@ LOSSES = ("mse", "nll")
 MIN_STD = 1e-2
 
 
+#: The relative 3-D features of :class:`NormalizingExtractor` (``features="relative"``): per arm, (point, TCP)
+#: pairs of observation fields whose difference ``point − TCP`` is appended to the observation. They make
+#: the expert's map simple (its sub-goal tracking is a function of ``goal − TCP``), where the raw
+#: observation would need the network to subtract two world positions at millimetre precision.
+RELATIVE_FIELDS = tuple(
+    (point, f"{arm}/tool_pos")
+    for arm in ("main", "secondary")
+    for point in (f"goal/{arm}", "avatar/hand_pos/right", "avatar/hand_pos/left", "tube/pos")
+)
+
+#: Feature sets of :func:`make_model`: the observation alone, or with the relative features appended.
+FEATURES = ("raw", "relative")
+
+
+def relative_indices(layout: dict[str, tuple[int, int]]) -> list[list[int]]:
+    """``[[point_start, tcp_start], ...]`` of :data:`RELATIVE_FIELDS` in an observation layout
+    (``env.unwrapped.observation_layout``; the two hands are the halves of ``avatar/hand_pos``)."""
+
+    def start(name: str) -> int:
+        if name.startswith("avatar/hand_pos/"):
+            return layout["avatar/hand_pos"][0] + (0 if name.endswith("right") else 3)
+        return layout[name][0]
+
+    return [[start(point), start(tcp)] for point, tcp in RELATIVE_FIELDS]
+
+
+def with_relative(observations: torch.Tensor, pairs: torch.Tensor) -> torch.Tensor:
+    """``observations`` (batch, dim) with ``obs[p:p+3] − obs[t:t+3]`` appended for each ``(p, t)`` row of
+    ``pairs`` (the features :class:`NormalizingExtractor` normalises)."""
+    if len(pairs) == 0:
+        return observations
+    offsets = torch.arange(3, device=observations.device)
+    points = observations[:, (pairs[:, :1] + offsets).flatten()]
+    tcps = observations[:, (pairs[:, 1:] + offsets).flatten()]
+    return torch.cat([observations, points - tcps], dim=1)
+
+
 class NormalizingExtractor(BaseFeaturesExtractor):
-    """Flattens and normalises observations, ``clip((obs - mean) / std, ±clip)``, with fixed statistics.
+    """Flattens the observation, appends the relative features ``obs[p:p+3] − obs[t:t+3]`` of
+    ``relative`` (none by default; :func:`relative_indices`) and normalises the result,
+    ``clip((x − mean) / std, ±clip)``, with fixed statistics.
 
     Args:
         observation_space: the flat ``Box`` observation space.
-        mean: per-component mean (default 0).
-        std: per-component standard deviation (default 1; floored at :data:`MIN_STD`).
+        mean: per-feature mean (default 0); observation dim + 3 per relative pair.
+        std: per-feature standard deviation (default 1; floored at :data:`MIN_STD`).
         clip: bound of the normalised values.
+        relative: ``[point_start, tcp_start]`` pairs of 3-vectors to subtract (models saved before the
+            relative features have none and load unchanged).
     """
 
     def __init__(
@@ -74,8 +117,13 @@ class NormalizingExtractor(BaseFeaturesExtractor):
         mean: Sequence[float] | None = None,
         std: Sequence[float] | None = None,
         clip: float = 10.0,
+        relative: Sequence[Sequence[int]] = (),
     ) -> None:
-        dim = int(np.prod(observation_space.shape))
+        obs_dim = int(np.prod(observation_space.shape))
+        pairs = torch.as_tensor(np.asarray(relative, np.int64).reshape(-1, 2))
+        if len(pairs) and (int(pairs.min()) < 0 or int(pairs.max()) + 3 > obs_dim):
+            raise ValueError(f"relative pairs must index 3-vectors inside {obs_dim} entries, got {relative}")
+        dim = obs_dim + 3 * len(pairs)
         super().__init__(observation_space, dim)
         m = torch.zeros(dim) if mean is None else torch.as_tensor(np.asarray(mean, np.float32))
         s = torch.ones(dim) if std is None else torch.as_tensor(np.asarray(std, np.float32))
@@ -83,13 +131,14 @@ class NormalizingExtractor(BaseFeaturesExtractor):
             raise ValueError(
                 f"mean and std must have {dim} components, got {tuple(m.shape)} and {tuple(s.shape)}"
             )
+        self.register_buffer("pairs", pairs, persistent=False)
         self.register_buffer("mean", m)
         self.register_buffer("std", s.clamp_min(MIN_STD))
         self.clip = float(clip)
 
     def forward(self, observations: torch.Tensor) -> torch.Tensor:
-        """Normalised, flattened observations."""
-        x = observations.flatten(1)
+        """Normalised features."""
+        x = with_relative(observations.flatten(1), self.pairs)
         return ((x - self.mean) / self.std).clamp(-self.clip, self.clip)
 
 
@@ -105,15 +154,23 @@ def make_model(
     net_arch: Sequence[int] = (256, 256),
     log_std_init: float = -1.0,
     seed: int = 0,
+    features: str = "relative",
     **ppo_kwargs: Any,
 ) -> PPO:
-    """A fresh PPO model for ``gymnasium.make(env_id, control_mode=...)`` whose features extractor normalises
-    with the mean and std of ``observations``; ``ppo_kwargs`` go to ``PPO`` (for later fine-tuning)."""
-    obs = np.asarray(observations, dtype=np.float64)
+    """A fresh PPO model for ``gymnasium.make(env_id, control_mode=...)`` whose features extractor appends
+    the relative features (``features="relative"``, :data:`RELATIVE_FIELDS`; ``"raw"``: none) and
+    normalises with the mean and std of ``observations``' features; ``ppo_kwargs`` go to ``PPO``."""
+    if features not in FEATURES:
+        raise ValueError(f"features must be one of {FEATURES}, got {features!r}")
     env = gym.make(env_id, control_mode=control_mode)
+    relative = relative_indices(env.unwrapped.observation_layout) if features == "relative" else []
+    x = with_relative(torch.as_tensor(np.asarray(observations, np.float32)), torch.as_tensor(relative))
+    feats = x.double().numpy()
     policy_kwargs = dict(
         features_extractor_class=NormalizingExtractor,
-        features_extractor_kwargs=dict(mean=obs.mean(0).tolist(), std=obs.std(0).tolist()),
+        features_extractor_kwargs=dict(
+            mean=feats.mean(0).tolist(), std=feats.std(0).tolist(), relative=relative
+        ),
         net_arch=dict(pi=list(net_arch), vf=list(net_arch)),
         log_std_init=log_std_init,
     )
@@ -121,6 +178,8 @@ def make_model(
         "MlpPolicy", env, policy_kwargs=policy_kwargs, seed=seed, device="cpu", verbose=0, **ppo_kwargs
     )
     env.close()
+    # saved in the zip, so `srl-gym evaluate --policy model.zip` runs it in the mode it was trained in
+    setattr(model, CONTROL_MODE_ATTRIBUTE, control_mode)
     return model
 
 
@@ -153,6 +212,7 @@ def behaviour_cloning(
     seed: int = 0,
     threads: int | None = 1,
     model: PPO | None = None,
+    features: str = "relative",
 ) -> tuple[PPO, list[float]]:
     """Fits a PPO policy to (observation, expert action) pairs by supervised learning.
 
@@ -169,6 +229,7 @@ def behaviour_cloning(
         seed: seeds the model's initialisation and the minibatch order.
         threads: ``torch.set_num_threads`` (``None`` leaves it).
         model: continue training this model (its normalisation is kept) instead of making a new one.
+        features: the new model's feature set (:data:`FEATURES`; see :func:`make_model`).
 
     Returns:
         The model and the loss of every gradient step.
@@ -180,7 +241,7 @@ def behaviour_cloning(
     _set_threads(threads)
     obs, actions = _as_arrays(data)
     if model is None:
-        model = make_model(env_id, obs, control_mode, net_arch, seed=seed)
+        model = make_model(env_id, obs, control_mode, net_arch, seed=seed, features=features)
     policy = model.policy
     if obs.shape[1:] != policy.observation_space.shape or actions.shape[1:] != policy.action_space.shape:
         raise ValueError(
@@ -243,10 +304,16 @@ class DaggerResult:
 
 
 def _mixture_episode(
-    env: gym.Env, expert: Any, model: PPO | None, beta: float, seed: int, rng: np.random.Generator
+    env: gym.Env,
+    expert: Any,
+    model: PPO | None,
+    beta: float,
+    seed: int,
+    rng: np.random.Generator,
+    options: dict[str, Any] | None = None,
 ) -> tuple[list[np.ndarray], list[np.ndarray], int, float, bool]:
     """One episode of the beta-mixture; (visited obs, expert labels, expert steps, return, success)."""
-    obs, _ = env.reset(seed=seed)
+    obs, _ = env.reset(seed=seed, options=options)
     visited, labels, expert_steps, ret, done, info = [], [], 0, 0.0, False, {}
     while not done:
         label = expert.predict(obs)[0]  # stepped on every visited observation: exact online labels
@@ -274,6 +341,8 @@ def dagger(
     seed: int = 0,
     threads: int | None = 1,
     model: PPO | None = None,
+    on_round: Callable[[dict[str, Any], PPO], bool | None] | None = None,
+    reset_options: dict[str, Any] | None = None,
     **bc_kwargs: Any,
 ) -> DaggerResult:
     """Exact DAgger with the expert labelling every visited observation online.
@@ -292,7 +361,13 @@ def dagger(
         seed: first episode seed; also seeds the mixture's coin flips and the training.
         threads: ``torch.set_num_threads``.
         model: a model to continue from (its normalisation is kept).
-        bc_kwargs: further :func:`behaviour_cloning` arguments (loss, batch_size, learning_rate, net_arch).
+        on_round: called after each round's training with the round's record and the model (to
+            evaluate or checkpoint the learner; keys it adds to the record are kept); returning
+            ``False`` ends the run after that round (a wall-clock budget).
+        reset_options: ``env.reset(options=...)`` of every episode, e.g. ``{"stage": 3}`` to start each
+            one at a later stage (a curriculum).
+        bc_kwargs: further :func:`behaviour_cloning` arguments (loss, batch_size, learning_rate, net_arch,
+            features).
     """
     from srl_gym.expert import ExpertPolicy
 
@@ -331,7 +406,7 @@ def dagger(
                     ep_expert = expert
                     ep_expert.reset()
                 visited, labels, n_expert, ret, success = _mixture_episode(
-                    env, ep_expert, model, b, ep_seed, rng
+                    env, ep_expert, model, b, ep_seed, rng, reset_options
                 )
                 obs_parts.append(np.stack(visited))
                 label_parts.append(np.stack(labels))
@@ -364,6 +439,8 @@ def dagger(
                     "loss": float(np.mean(losses[-min(len(losses), 100) :])),
                 }
             )
+            if on_round is not None and on_round(history[-1], model) is False:
+                break
     finally:
         env.close()
     assert model is not None  # every round trains one

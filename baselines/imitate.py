@@ -1,0 +1,170 @@
+"""Train an imitation learner (BC or DAgger, :mod:`srl_gym.imitation`) on an SRL Gym env, with a record.
+
+    python baselines/imitate.py --config baselines/configs/dagger_secure_joint.json --seed 0 \
+        --wall-minutes 10 --out baselines/runs/dagger-joint_secure_s0
+
+The config (JSON) holds ``env``, ``control_mode``, ``algo`` (``"bc"``: one round of pure expert data,
+``beta`` 1; ``"dagger"``: ``rounds`` rounds with the expert acting with probability ``beta ** round``),
+``episodes_per_round`` (BC: the number of expert episodes), ``batches_per_round``, optional
+``initial_stage`` (every episode starts at that stage, ``reset(options={"stage": k})``), and the
+:func:`srl_gym.imitation.behaviour_cloning` keywords under ``"bc"`` (``net_arch``, ``batch_size``,
+``learning_rate``, ``loss``, ``features``). Training episodes use seeds ``seed, seed + 1, …``.
+
+After every round the learner alone (deterministic) is run on ``val_episodes`` validation seeds
+``val_seed …`` (5000 by default: disjoint from the training seeds and from the evaluation seeds ≥ 10000);
+the model with the best validation success (then the lowest worst tracing error) is ``best_model.zip``.
+Writes into ``--out``: ``config.json``, ``progress.csv`` (one row per round: ``timesteps`` = labelled
+env steps so far, wall_s, ``success_rate`` / ``mean_return`` of the validation episodes, round, beta,
+dataset size, the mixture's success, validation worst tracing error and furthest stage, loss),
+``final_model.zip``, ``best_model.zip`` and ``train.json`` (wall time, samples, the best round, the
+machine's load). Stops after the last round or once ``--wall-minutes`` have passed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+
+def validate(model: Any, env_id: str, mode: str, episodes: int, seed: int, options: Any) -> dict[str, Any]:
+    """The learner alone (deterministic) on seeds ``seed …``: success rate, worst y–z tracing error
+    (``None`` if it never traced), median furthest stage, failure counts."""
+    env = gym.make(env_id, control_mode=mode)
+    successes, returns, errors, stages, failures = [], [], [], [], {}
+    try:
+        for k in range(episodes):
+            obs, info = env.reset(seed=seed + k, options=options)
+            furthest, ret, done = int(info["stage"]), 0.0, False
+            while not done:
+                obs, reward, terminated, truncated, info = env.step(model.predict(obs, deterministic=True)[0])
+                furthest, done = max(furthest, int(info["stage"])), terminated or truncated
+                ret += float(reward)
+            returns.append(ret)
+            m = env.unwrapped.metrics or {}
+            if m.get("tracking_samples"):
+                errors.append(float(m["max_tracking_error_yz"]))
+            successes.append(bool(info["is_success"]))
+            stages.append(furthest)
+            if info["failure"]:
+                failures[info["failure"]] = failures.get(info["failure"], 0) + 1
+    finally:
+        env.close()
+    return {
+        "val_success_rate": float(np.mean(successes)),
+        "val_mean_return": float(np.mean(returns)),
+        "val_max_tracking_error_yz_m": max(errors) if errors else None,
+        "val_furthest_stage_median": float(np.median(stages)),
+        "val_failures": failures,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--config", required=True)
+    p.add_argument("--seed", type=int, default=0, help="first training episode seed; seeds the training")
+    p.add_argument("--wall-minutes", type=float, default=30.0)
+    p.add_argument("--out", required=True)
+    a = p.parse_args(argv)
+
+    import torch
+
+    from srl_gym import imitation
+
+    torch.set_num_threads(1)
+    cfg = json.loads(Path(a.config).read_text())
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "config.json").write_text(
+        json.dumps({**cfg, "seed": a.seed, "wall_minutes": a.wall_minutes}, indent=2)
+    )
+    env_id, mode = cfg["env"], cfg.get("control_mode", "joint_delta")
+    options = {"stage": int(cfg["initial_stage"])} if "initial_stage" in cfg else None
+    algo = cfg.get("algo", "dagger")
+    rounds = 1 if algo == "bc" else int(cfg["rounds"])
+    beta: Any = [1.0] if algo == "bc" else float(cfg.get("beta", 0.5))
+    val_episodes, val_seed = int(cfg.get("val_episodes", 10)), int(cfg.get("val_seed", 5000))
+    load0 = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    rows: list[dict[str, Any]] = []
+    best: dict[str, Any] = {}
+    samples = 0
+
+    def on_round(record: dict[str, Any], model: Any) -> bool:
+        nonlocal samples, best
+        samples += record["steps"]
+        wall_train = time.perf_counter() - t0
+        record.update(validate(model, env_id, mode, val_episodes, val_seed, options))
+        err = record["val_max_tracking_error_yz_m"]
+        score = (record["val_success_rate"], -(err if err is not None else 1.0))
+        if not best or score > best["score"]:
+            best = {"score": score, "round": record["round"]}
+            model.save(out / "best_model.zip")
+        rows.append(
+            {
+                # timesteps / success_rate / mean_return: the columns baselines/plot.py draws
+                "timesteps": samples,
+                "wall_s": round(wall_train, 2),
+                "success_rate": record["val_success_rate"],
+                "mean_return": record["val_mean_return"],
+                "round": record["round"],
+                "beta": record["beta"],
+                "dataset_size": record["dataset_size"],
+                "mixture_success_rate": record["success_rate"],
+                "val_max_tracking_error_yz_m": err,
+                "val_furthest_stage_median": record["val_furthest_stage_median"],
+                "loss": record["loss"],
+            }
+        )
+        print(json.dumps(rows[-1] | {"val_failures": record["val_failures"]}), flush=True)
+        return time.perf_counter() - t0 < 60 * a.wall_minutes
+
+    result = imitation.dagger(
+        env_id,
+        None,
+        rounds,
+        int(cfg["episodes_per_round"]),
+        beta,
+        mode,
+        batches_per_round=int(cfg["batches_per_round"]),
+        seed=a.seed,
+        threads=1,
+        on_round=on_round,
+        reset_options=options,
+        **cfg.get("bc", {}),
+    )
+    wall = time.perf_counter() - t0
+    result.model.save(out / "final_model.zip")
+    with open(out / "progress.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    train = {
+        "algo": algo,
+        "env": env_id,
+        "control_mode": mode,
+        "seed": a.seed,
+        "rounds_done": len(rows),
+        "wall_s": wall,
+        # validation episodes are the learner's own rollouts: counted apart from the labelled samples
+        "samples": samples,
+        "labelled_samples": len(result.observations),
+        "best_round": best["round"],
+        "load_average_start_end": [load0, os.getloadavg()[0]],
+        "torch_threads": 1,
+    }
+    (out / "train.json").write_text(json.dumps(train, indent=2))
+    print(json.dumps(train))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

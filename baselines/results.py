@@ -76,6 +76,11 @@ def _order(label: str) -> int:
     return len(ORDER)
 
 
+def control_mode(summary: dict) -> str:
+    """The control mode an evaluation ran in (older JSONs name it only in ``env_kwargs``, if at all)."""
+    return summary.get("control_mode") or (summary.get("env_kwargs") or {}).get("control_mode", "joint_delta")
+
+
 def contact_episodes(e: dict) -> int:
     """Evaluation episodes with at least one robot–human contact step."""
     return sum(1 for r in e["episodes"] if r["robot_human_contacts"] > 0)
@@ -96,23 +101,23 @@ def meets_target(e: dict) -> bool | None:
 
 def table(evals: list[dict]) -> str:
     """The markdown comparison table, one row per (env, label), and the per-env target verdicts."""
-    groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    groups: dict[tuple[str, str, str], list[dict]] = defaultdict(list)
     for e in evals:
         s = e["summary"]
-        groups[(s["env"], s.get("label") or s["policy"])].append(e)
+        groups[(s["env"], s.get("label") or s["policy"], control_mode(s))].append(e)
 
-    def key(k: tuple[str, str]) -> tuple[int, int, str]:
+    def key(k: tuple[str, str, str]) -> tuple[int, int, str, str]:
         env = _env(k[0])
-        return (ENV_ORDER.index(env) if env in ENV_ORDER else 99, _order(k[1]), k[1])
+        return (ENV_ORDER.index(env) if env in ENV_ORDER else 99, _order(k[1]), k[1], k[2])
 
     lines = [
         "| env | policy | control | seeds | episodes | success (%) | return | length (steps) | "
         "y–z error, worst / median (mm) | episodes with contact | furthest stage, max / median | "
-        "inference (ms/step) | training wall (min) | training samples | target |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "inference (ms/step) | training wall (min) | training samples | target | failures |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for k in sorted(groups, key=key):
-        env, label = k
+        env, label, mode = k
         es = groups[k]
         ss = [e["summary"] for e in es]
         n_seeds = len(ss)
@@ -150,9 +155,13 @@ def table(evals: list[dict]) -> str:
             target = "–"
         else:
             target = "met" if all(verdicts) else "missed"
-        mode = ss[0].get("control_mode") or (ss[0].get("env_kwargs") or {}).get("control_mode", "joint_delta")
         cells = [env, label, mode, seeds, episodes, succ, ret, length, track, contacts, stage, think, wall]
-        lines.append("| " + " | ".join(str(c) for c in [*cells, samples, target]) + " |")
+        fails: dict[str, int] = defaultdict(int)
+        for s in ss:
+            for f, n in (s.get("failures") or {}).items():
+                fails[f] += n
+        failures = ", ".join(f"{f} {n}" for f, n in sorted(fails.items(), key=lambda x: -x[1])) or "–"
+        lines.append("| " + " | ".join(str(c) for c in [*cells, samples, target, failures]) + " |")
     lines.append("")
     for env in ENV_ORDER:
         learned = [
@@ -161,19 +170,21 @@ def table(evals: list[dict]) -> str:
             if _env(e["summary"]["env"]) == env and e["summary"].get("label") not in REFERENCE
         ]
         learned = [e for e in learned if e["summary"].get("label")]
+        success, worst = TARGETS[env]
+        goal = f"≥ {100 * success:.0f} %" + (f", worst y–z ≤ {1000 * worst:.0f} mm" if worst else "")
         if not learned:
+            lines.append(f"- {env}-v0 target ({goal}): **missed**; no learned policy evaluated.")
             continue
         best = max(
             learned,
             key=lambda e: (e["summary"]["success_rate"], -(e["summary"]["max_tracking_error_yz_m"] or 0)),
         )
         s = best["summary"]
-        success, worst = TARGETS[env]
-        goal = f"≥ {100 * success:.0f} %" + (f", worst y–z ≤ {1000 * worst:.0f} mm" if worst else "")
         verdict = "**met**" if meets_target(best) else "**missed**"
         lines.append(
             f"- {env}-v0 target ({goal}, contacts in ≤ {100 * CONTACT_SHARE:.0f} % of episodes): {verdict}; "
-            f"best learned: {s['label']} (train seed {s['train_seed']}), {100 * s['success_rate']:.0f} %."
+            f"best learned: {s['label']} ({control_mode(s)}, train seed {s['train_seed']}), "
+            f"{100 * s['success_rate']:.0f} %."
         )
     return "\n".join(lines) + "\n"
 
@@ -181,13 +192,19 @@ def table(evals: list[dict]) -> str:
 NOTES = """
 Success rate, return and episode length: mean over each evaluation's episodes; for learned policies
 mean ± std over training seeds of those per-seed means (one seed: the single value; return of a single
-evaluation: mean ± std over its episodes). Largest y–z error: the largest gripper–hand y–z tracing error
-over all evaluated episodes of one evaluation / the median over its episodes of each episode's largest
-error (each: mean ± std over seeds), only for envs with a tracing stage (Reach-v0 and Secure-v0 have none,
-and a policy that never reaches one shows "–"); an episode that fails early has a short, not comparable,
-tracing history. Failures: termination reasons summed over all evaluated episodes (the rest succeeded
-or ran to the time limit). Contacts: total robot–human contact steps over all evaluated episodes.
-Evaluation seeds 10000–10019, deterministic policies, `control_mode="joint_delta"`.
+evaluation: mean ± std over its episodes). y–z error: the largest gripper–hand y–z tracing error over all
+evaluated episodes of one evaluation / the median over its episodes of each episode's largest error, only
+for envs with a tracing stage (Reach-v0 and Secure-v0 have none; a policy that never traces shows "–"); an
+episode that fails early has a short, not comparable, tracing history. Episodes with contact: evaluation
+episodes with at least one robot–human contact step. Furthest stage: the largest stage (1…8) any episode
+reached / the median over episodes of each one's furthest stage. Inference: median over episodes of the
+policy's own time per step (the env's step excluded). Training wall time and samples (env steps; for
+BC / DAgger the expert-labelled steps) from the run's `train_<run>.json`, one training process at a time on
+the shared 2-core machine. Target: the issue's bar for the env (success, worst y–z error, contacts in ≤ 1 %
+of episodes), per row. Failures: termination reasons summed over all evaluated episodes. Evaluation seeds
+from 10000 (disjoint from training seeds 0… and from the imitation runs' validation seeds 5000…);
+deterministic policies; "n/a": evaluated before the column was recorded. Rows of 20 episodes are the first
+PPO/SAC runs (seeds 10000–10019); the imitation rows are 100 episodes (10000–10099).
 """
 
 

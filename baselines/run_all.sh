@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Reproduces baselines/results/ (the runs of baselines/README.md), two training processes at a time.
 #   bash baselines/run_all.sh            # every phase, in order (≈ 97 min of training on 2 cores)
-#   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | eval_models | report
+#   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | eval_models |
+#                                        #   dagger_joint | eval_imitation | report
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -16,6 +17,26 @@ train() {  # algo env-short env-id seed minutes [variant]   (variant: configs/<a
     --config "$cfg" --out "$RUNS/${name}_$2_s$4" > "$RUNS/logs/${name}_$2_s$4.log" 2>&1
   $PY baselines/evaluate.py --policy "$RUNS/${name}_$2_s$4/final_model.zip" --env "$3" --episodes 20 \
     --json "$RES/eval_${name}_$2_s$4.json" > "$RUNS/logs/eval_${name}_$2_s$4.txt"
+}
+
+imitate() {  # config-name label env-id seed minutes   (configs/<config-name>.json; run <label>_<env>_s<seed>)
+  local env=$(echo "$3" | sed -E 's#.*/([A-Za-z]+)-v0#\1#' | tr A-Z a-z)
+  local run=$2_${env}_s$4
+  $PY baselines/imitate.py --config "baselines/configs/$1.json" --seed "$4" --wall-minutes "$5" \
+    --out "$RUNS/$run" > "$RUNS/logs/$run.log" 2>&1
+  mkdir -p baselines/models
+  cp "$RUNS/$run/best_model.zip" "baselines/models/$run.zip"  # best on validation seeds 5000.., not eval
+  cp "$RUNS/$run/train.json" "$RES/train_$run.json"
+  evaluate_model "$run" "$3" "$(label_of "$2")" "$4"
+}
+
+label_of() {  # run-name prefix -> table label: the control mode (-joint / -ee) is a column of its own
+  local l=${1%-joint}; echo "${l%-ee}"
+}
+
+evaluate_model() {  # run env-id label train-seed: the committed zip on 100 evaluation seeds 10000..10099
+  $PY baselines/evaluate.py --policy "baselines/models/$1.zip" --env "$2" --episodes 100 --seed 10000 \
+    --label "$3" --train-seed "$4" --json "$RES/eval_$1.json" > "$RUNS/logs/eval_$1.txt"
 }
 
 phase() {
@@ -40,6 +61,16 @@ phase() {
         id="srl_gym/$(echo "${env:0:1}" | tr a-z A-Z)${env:1}-v0"
         $PY baselines/evaluate.py --policy "$m" --env "$id" --episodes 20 --json "$RES/eval_$run.json" \
           > "$RUNS/logs/eval_$run.txt"
+      done ;;
+    dagger_joint)  # DAgger in joint_delta with the relative features, 10 min each, one at a time
+      imitate dagger_secure_joint dagger-joint srl_gym/Secure-v0 0 10
+      imitate dagger_trace_joint dagger-joint srl_gym/Trace-v0 0 10 ;;
+    eval_imitation)  # re-evaluate every committed imitation model (after an env change)
+      for m in baselines/models/*.zip; do
+        run=$(basename "$m" .zip)                   # e.g. dagger-ee_trace_s0
+        env=$(echo "$run" | sed -E 's/^[^_]+_([a-z]+)_s[0-9]+$/\1/')
+        id="srl_gym/$(echo "${env:0:1}" | tr a-z A-Z)${env:1}-v0"
+        evaluate_model "$run" "$id" "$(label_of "${run%%_*}")" "${run##*_s}"
       done ;;
     report)
       $PY baselines/plot.py --runs "$RUNS" --out "$RES"

@@ -92,3 +92,68 @@ def test_train_and_evaluate_smoke(tmp_path: Path) -> None:
     assert "| srl_gym/Reach-v0 | expert |" in table and "| srl_gym/Reach-v0 | ppo |" in table
     _run(str(BASELINES / "plot.py"), "--runs", str(tmp_path), "--out", str(results))
     assert (results / "learning_reach.png").exists()
+
+
+def test_dagger_then_bc_ppo_warm_start_smoke(tmp_path: Path) -> None:
+    """``imitate.py`` (2 tiny DAgger rounds) writes its record; ``train.py`` starts PPO from its model with a
+    small log std and a value warm-up; the table shows both with training wall time and samples."""
+    dagger = tmp_path / "dagger_reach_s0"
+    _run(
+        str(BASELINES / "imitate.py"),
+        "--config",
+        str(BASELINES / "configs" / "dagger_tiny.json"),
+        "--seed",
+        "0",
+        "--out",
+        str(dagger),
+    )
+    train = json.loads((dagger / "train.json").read_text())
+    assert train["rounds_done"] == 2 and train["samples"] > 0 and train["wall_s"] > 0
+    with open(dagger / "progress.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["round"]) for r in rows] == [0, 1]
+    assert int(rows[1]["timesteps"]) == train["samples"] and (dagger / "best_model.zip").exists()
+
+    cfg = json.loads((BASELINES / "configs" / "ppo_tiny.json").read_text())
+    cfg |= {"init_from": str(dagger / "final_model.zip"), "init_log_std": -3.0, "value_warmup_steps": 512}
+    cfg_path = tmp_path / "bc-ppo_tiny.json"
+    cfg_path.write_text(json.dumps(cfg))
+    ppo = tmp_path / "bc-ppo_reach_s0"
+    _run(
+        str(BASELINES / "train.py"),
+        "--algo",
+        "ppo",
+        "--env",
+        "srl_gym/Reach-v0",
+        "--timesteps",
+        "1024",
+        "--out",
+        str(ppo),
+        "--config",
+        str(cfg_path),
+        "--no-progress",
+    )
+    from stable_baselines3 import PPO
+
+    from srl_gym.evaluate import control_mode_of
+
+    tuned = PPO.load(ppo / "final_model.zip", device="cpu")
+    start = PPO.load(dagger / "final_model.zip", device="cpu")
+    assert type(tuned.policy.features_extractor).__name__ == "NormalizingExtractor"
+    assert float(tuned.policy.log_std.detach().max()) < -2.5  # started at −3, a few small updates since
+    assert control_mode_of(str(ppo / "final_model.zip")) == "joint_delta"
+    # the value warm-up left the policy's weights alone; the later updates moved them
+    w0, w1 = start.policy.action_net.weight, tuned.policy.action_net.weight
+    assert w0.shape == w1.shape and not bool((w0 == w1).all())
+
+    results = tmp_path / "results"
+    for run in ("dagger_reach_s0", "bc-ppo_reach_s0"):
+        model = tmp_path / run / "final_model.zip"
+        argv = ["--policy", str(model), "--env", "srl_gym/Reach-v0", "--episodes", "1"]
+        _run(str(BASELINES / "evaluate.py"), *argv, "--json", str(results / f"eval_{run}.json"))
+        (results / f"train_{run}.json").write_text((tmp_path / run / "train.json").read_text())
+    _run(str(BASELINES / "results.py"), "--results", str(results), "--out", str(results / "table.md"))
+    table = (results / "table.md").read_text()
+    dagger_row = next(line for line in table.splitlines() if "| dagger |" in line)
+    assert " k |" in dagger_row and ("| met |" in dagger_row or "| missed |" in dagger_row)
+    assert "Reach-v0 target" in table

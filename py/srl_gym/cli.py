@@ -66,6 +66,9 @@ def _collect(args: argparse.Namespace) -> int:
     return 0
 
 
+_FEATURES_HELP = "the policy's inputs: the observation plus goal/hand/tube − TCP per arm, or alone"
+
+
 def _bc(args: argparse.Namespace) -> int:
     from srl_gym import imitation
 
@@ -136,6 +139,7 @@ def build_parser() -> argparse.ArgumentParser:
     bc.add_argument("--lr", type=float, default=1e-3, help="Adam learning rate (default 1e-3)")
     bc.add_argument("--seed", type=int, default=0)
     bc.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    bc.add_argument("--features", choices=("relative", "raw"), default="relative", help=_FEATURES_HELP)
     bc.add_argument("--out", required=True, help="model zip to write (loads with PPO.load)")
     bc.set_defaults(func=_bc)
 
@@ -149,6 +153,7 @@ def build_parser() -> argparse.ArgumentParser:
     da.add_argument("--batches-per-round", type=int, default=2_000, help="gradient steps after each round")
     da.add_argument("--seed", type=int, default=0, help="first episode seed; also seeds the training")
     da.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    da.add_argument("--features", choices=("relative", "raw"), default="relative", help=_FEATURES_HELP)
     da.add_argument("--out", required=True, help="model zip to write (loads with PPO.load)")
     da.set_defaults(func=_dagger)
 

@@ -5,7 +5,12 @@ A trained learner is an ordinary ``stable_baselines3.PPO`` model: ``model.save("
 fine-tuning from it, exactly like the PPO/SAC baselines. Observation normalisation lives *inside* the
 model: the policy's features extractor is :class:`NormalizingExtractor`, whose per-component mean and
 standard deviation (from the training data) are buffers of the saved state dict, so the zip runs on the
-raw env with no ``VecNormalize`` beside it (loading needs ``srl_gym`` importable, like the envs).
+raw env with no ``VecNormalize`` beside it (loading needs ``srl_gym`` importable, like the envs). By
+default (``features="relative"``) the extractor first appends, per arm, the differences sub-goal − TCP,
+right hand − TCP, left hand − TCP and tube centre − TCP (:data:`RELATIVE_FIELDS`): the quantities the
+expert's tracking acts on, which the raw world-frame observation would make the network subtract at
+millimetre precision. The model also records its env ``control_mode`` (``srl_gym_control_mode``), which
+``srl-gym evaluate`` uses.
 
 Commands::
 
@@ -465,6 +470,7 @@ def run_bc(args: argparse.Namespace) -> int:
         args.lr,
         seed=args.seed,
         threads=args.threads,
+        features=args.features,
     )
     model.save(args.out)
     print(
@@ -487,6 +493,7 @@ def run_dagger(args: argparse.Namespace) -> int:
         args.batches_per_round,
         args.seed,
         args.threads,
+        features=args.features,
     )
     result.model.save(args.out)
     for r in result.rounds:

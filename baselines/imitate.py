@@ -12,12 +12,14 @@ The config (JSON) holds ``env``, ``control_mode``, ``algo`` (``"bc"``: one round
 
 After every round the learner alone (deterministic) is run on ``val_episodes`` validation seeds
 ``val_seed …`` (5000 by default: disjoint from the training seeds and from the evaluation seeds ≥ 10000);
-the model with the best validation success (then the lowest worst tracing error) is ``best_model.zip``.
+the model with the best validation success (then the lowest worst tracing error; ties: the later round) is
+``best_model.zip``.
 Writes into ``--out``: ``config.json``, ``progress.csv`` (one row per round: ``timesteps`` = labelled
 env steps so far, wall_s, ``success_rate`` / ``mean_return`` of the validation episodes, round, beta,
 dataset size, the mixture's success, validation worst tracing error and furthest stage, loss),
-``final_model.zip``, ``best_model.zip`` and ``train.json`` (wall time, samples, the best round, the
-machine's load). Stops after the last round or once ``--wall-minutes`` have passed.
+``final_model.zip``, ``best_model.zip``, ``bc_model.zip`` (after round 0 when its beta is 1: behaviour
+cloning on pure expert episodes) and ``train.json`` (wall time, samples, the best round, the BC model's
+wall time and samples, the machine's load). Stops after the last round or once ``--wall-minutes`` have passed.
 """
 
 from __future__ import annotations
@@ -97,6 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     rows: list[dict[str, Any]] = []
     best: dict[str, Any] = {}
     samples = 0
+    bc_record: dict[str, Any] = {}
 
     def on_round(record: dict[str, Any], model: Any) -> bool:
         nonlocal samples, best
@@ -105,7 +108,11 @@ def main(argv: list[str] | None = None) -> int:
         record.update(validate(model, env_id, mode, val_episodes, val_seed, options))
         err = record["val_max_tracking_error_yz_m"]
         score = (record["val_success_rate"], -(err if err is not None else 1.0))
-        if not best or score > best["score"]:
+        if record["round"] == 0 and record["beta"] == 1.0:
+            # round 0 with beta 1 is behaviour cloning on pure expert episodes: the BC row of the table
+            model.save(out / "bc_model.zip")
+            bc_record.update(wall_s=wall_train, samples=samples)
+        if not best or score >= best["score"]:  # ties: the later round, trained on more data
             best = {"score": score, "round": record["round"]}
             model.save(out / "best_model.zip")
         rows.append(
@@ -158,6 +165,8 @@ def main(argv: list[str] | None = None) -> int:
         "samples": samples,
         "labelled_samples": len(result.observations),
         "best_round": best["round"],
+        # the BC model (round 0): its own wall time and samples, for the table's BC row
+        "bc": bc_record or None,
         "load_average_start_end": [load0, os.getloadavg()[0]],
         "torch_threads": 1,
     }

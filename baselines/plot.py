@@ -1,4 +1,6 @@
-"""Learning curves from ``progress.csv`` logs: success rate and return vs timesteps, one curve per run.
+"""Learning curves from ``progress.csv`` logs: success rate and return vs timesteps, one curve per run
+(PPO/SAC: over the last 20 training episodes; DAgger, ``imitate.py``: one point per round, the learner
+alone on its validation episodes, vs the expert-labelled samples so far).
 
     python baselines/plot.py --runs baselines/runs --out baselines/results
 
@@ -63,16 +65,19 @@ def plot(runs: list[tuple[str, str, Path]], out: Path) -> list[Path]:
             if not d.get("timesteps"):
                 continue
             style = "--" if name.startswith("sac") else ":" if "shaped" in name else "-"
+            if name.startswith(("dagger", "bc")):
+                style = "o-"  # one point per DAgger round: the learner alone on validation seeds
             ax1.plot(d["timesteps"], d["success_rate"], style, label=name)
             ax2.plot(d["timesteps"], d["mean_return"], style, label=name)
         ax1.set(
-            xlabel="timesteps",
-            ylabel="success rate (last 20 episodes)",
+            xlabel="timesteps (DAgger: expert-labelled steps), log scale",
+            ylabel="success rate",
             ylim=(-0.05, 1.05),
             title=f"{env}: success rate",
         )
-        ax2.set(xlabel="timesteps", ylabel="mean return (last 20 episodes)", title=f"{env}: return")
+        ax2.set(xlabel="timesteps, log scale", ylabel="mean return", title=f"{env}: return")
         for ax in (ax1, ax2):
+            ax.set_xscale("log")  # DAgger needs 10–100 k labelled steps where PPO runs for millions
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
         fig.tight_layout()

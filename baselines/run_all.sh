@@ -28,6 +28,12 @@ imitate() {  # config-name label env-id seed minutes   (configs/<config-name>.js
   cp "$RUNS/$run/best_model.zip" "baselines/models/$run.zip"  # best on validation seeds 5000.., not eval
   cp "$RUNS/$run/train.json" "$RES/train_$run.json"
   evaluate_model "$run" "$3" "$(label_of "$2")" "$4"
+  # round 0 (pure expert data) is behaviour cloning: the BC row, with its own wall time and samples
+  local bc=bc${2#dagger}_${env}_s$4
+  cp "$RUNS/$run/bc_model.zip" "baselines/models/$bc.zip"
+  $PY -c "import json,sys; t=json.load(open(sys.argv[1])); json.dump({**t, **t['bc'], 'algo': 'bc'}, open(sys.argv[2], 'w'), indent=2)" \
+    "$RUNS/$run/train.json" "$RES/train_$bc.json"
+  evaluate_model "$bc" "$3" bc "$4"
 }
 
 label_of() {  # run-name prefix -> table label: the control mode (-joint / -ee) is a column of its own
@@ -73,7 +79,8 @@ phase() {
         evaluate_model "$run" "$id" "$(label_of "${run%%_*}")" "${run##*_s}"
       done ;;
     report)
-      $PY baselines/plot.py --runs "$RUNS" --out "$RES"
+      $PY baselines/plot.py --runs "$RUNS" --out "$RES"   # copies the runs' progress.csv into results/
+      $PY baselines/plot.py --runs "$RES" --out "$RES"    # every committed curve, also of runs not here
       for r in "$RUNS"/*/train.json; do cp "$r" "$RES/train_$(basename "$(dirname "$r")").json"; done
       $PY baselines/results.py --results "$RES" --out "$RES/table.md" --readme baselines/README.md ;;
     *) echo "unknown phase $1"; exit 2 ;;

@@ -113,6 +113,8 @@ def test_dagger_then_bc_ppo_warm_start_smoke(tmp_path: Path) -> None:
         rows = list(csv.DictReader(f))
     assert [int(r["round"]) for r in rows] == [0, 1]
     assert int(rows[1]["timesteps"]) == train["samples"] and (dagger / "best_model.zip").exists()
+    # round 0 (beta 1, pure expert data) is kept as the BC model, with its own samples
+    assert (dagger / "bc_model.zip").exists() and train["bc"]["samples"] == int(rows[0]["timesteps"])
 
     cfg = json.loads((BASELINES / "configs" / "ppo_tiny.json").read_text())
     cfg |= {"init_from": str(dagger / "final_model.zip"), "init_log_std": -3.0, "value_warmup_steps": 512}

@@ -2,7 +2,7 @@
 # Reproduces baselines/results/ (the runs of baselines/README.md), two training processes at a time.
 #   bash baselines/run_all.sh            # every phase, in order (≈ 97 min of training on 2 cores)
 #   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | eval_models |
-#                                        #   dagger_joint | eval_imitation | report
+#                                        #   dagger_joint | dagger_ee | eval_imitation | report
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -24,16 +24,22 @@ imitate() {  # config-name label env-id seed minutes   (configs/<config-name>.js
   local run=$2_${env}_s$4
   $PY baselines/imitate.py --config "baselines/configs/$1.json" --seed "$4" --wall-minutes "$5" \
     --out "$RUNS/$run" > "$RUNS/logs/$run.log" 2>&1
+  publish "$2" "$3" "$4"
+}
+
+publish() {  # label env-id seed: commit the run's best (DAgger) and round-0 (BC) models, evaluate both
+  local env=$(echo "$2" | sed -E 's#.*/([A-Za-z]+)-v0#\1#' | tr A-Z a-z)
+  local run=$1_${env}_s$3
   mkdir -p baselines/models
   cp "$RUNS/$run/best_model.zip" "baselines/models/$run.zip"  # best on validation seeds 5000.., not eval
   cp "$RUNS/$run/train.json" "$RES/train_$run.json"
-  evaluate_model "$run" "$3" "$(label_of "$2")" "$4"
+  evaluate_model "$run" "$2" "$(label_of "$1")" "$3"
   # round 0 (pure expert data) is behaviour cloning: the BC row, with its own wall time and samples
-  local bc=bc${2#dagger}_${env}_s$4
+  local bc=bc${1#dagger}_${env}_s$3
   cp "$RUNS/$run/bc_model.zip" "baselines/models/$bc.zip"
   $PY -c "import json,sys; t=json.load(open(sys.argv[1])); json.dump({**t, **t['bc'], 'algo': 'bc'}, open(sys.argv[2], 'w'), indent=2)" \
     "$RUNS/$run/train.json" "$RES/train_$bc.json"
-  evaluate_model "$bc" "$3" bc "$4"
+  evaluate_model "$bc" "$2" bc "$3"
 }
 
 label_of() {  # run-name prefix -> table label: the control mode (-joint / -ee) is a column of its own
@@ -68,9 +74,15 @@ phase() {
         $PY baselines/evaluate.py --policy "$m" --env "$id" --episodes 20 --json "$RES/eval_$run.json" \
           > "$RUNS/logs/eval_$run.txt"
       done ;;
-    dagger_joint)  # DAgger in joint_delta with the relative features, 10 min each, one at a time
+    dagger_joint)  # DAgger (and BC = its round 0) in joint_delta with the relative features, one at a time
       imitate dagger_secure_joint dagger-joint srl_gym/Secure-v0 0 10
-      imitate dagger_trace_joint dagger-joint srl_gym/Trace-v0 0 10 ;;
+      imitate dagger_trace_joint dagger-joint srl_gym/Trace-v0 0 10
+      imitate dagger_reach_joint dagger-joint srl_gym/Reach-v0 0 6 ;;
+    dagger_ee)     # the same in ee_delta (task space), one at a time
+      imitate dagger_reach_ee dagger-ee srl_gym/Reach-v0 0 4
+      imitate dagger_trace_ee dagger-ee srl_gym/Trace-v0 0 10
+      imitate dagger_secure_ee dagger-ee srl_gym/Secure-v0 0 8
+      imitate dagger_assembly_ee dagger-ee srl_gym/Assembly-v0 0 14 ;;
     eval_imitation)  # re-evaluate every committed imitation model (after an env change)
       for m in baselines/models/*.zip; do
         run=$(basename "$m" .zip)                   # e.g. dagger-ee_trace_s0
@@ -87,7 +99,9 @@ phase() {
   esac
 }
 
-if [ $# -eq 0 ]; then
+if [ "${1:-}" = publish ]; then  # publish LABEL ENV-ID SEED: commit and evaluate a finished imitate.py run
+  shift; publish "$@"
+elif [ $# -eq 0 ]; then
   for p in eval_ref reach trace seeds assembly report; do phase "$p"; done
 else
   for p in "$@"; do phase "$p"; done

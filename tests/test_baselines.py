@@ -159,3 +159,28 @@ def test_dagger_then_bc_ppo_warm_start_smoke(tmp_path: Path) -> None:
     dagger_row = next(line for line in table.splitlines() if "| dagger |" in line)
     assert " k |" in dagger_row and ("| met |" in dagger_row or "| missed |" in dagger_row)
     assert "Reach-v0 target" in table
+
+
+def test_ppo_ee_delta_smoke(tmp_path: Path) -> None:
+    """PPO in task space (``control_mode="ee_delta"``) for 2,048 steps; the zip names its control mode."""
+    out = tmp_path / "ppo_ee"
+    _run(
+        str(BASELINES / "train.py"),
+        "--algo",
+        "ppo",
+        "--env",
+        "srl_gym/Reach-v0",
+        "--timesteps",
+        "2048",
+        "--out",
+        str(out),
+        "--config",
+        str(BASELINES / "configs" / "ppo_tiny_ee.json"),
+        "--no-progress",
+    )
+    from srl_gym.evaluate import control_mode_of, evaluate
+
+    model = str(out / "final_model.zip")
+    assert json.loads((out / "train.json").read_text())["timesteps"] == 2048
+    assert control_mode_of(model) == "ee_delta"
+    assert evaluate(model, "srl_gym/Reach-v0", 1, seed=10_000)["summary"]["control_mode"] == "ee_delta"

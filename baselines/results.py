@@ -214,14 +214,15 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default="baselines/results/table.md")
     p.add_argument(
         "--readme",
-        default=None,
-        help="also put the table between <!-- table:start --> and <!-- table:end --> here",
+        action="append",
+        default=[],
+        help="also put the table between <!-- table:start --> and <!-- table:end --> here (repeatable)",
     )
     a = p.parse_args(argv)
     md = table(load(Path(a.results))) + NOTES
     Path(a.out).write_text(md)
-    if a.readme:
-        readme = Path(a.readme)
+    for name in a.readme:
+        readme = Path(name)
         text = readme.read_text()
         start, end = "<!-- table:start -->", "<!-- table:end -->"
         i, j = text.index(start) + len(start), text.index(end)

@@ -82,7 +82,7 @@ phase() {
       imitate dagger_reach_ee dagger-ee srl_gym/Reach-v0 0 4
       imitate dagger_trace_ee dagger-ee srl_gym/Trace-v0 0 12
       imitate dagger_secure_ee dagger-ee srl_gym/Secure-v0 0 8
-      imitate dagger_assembly_ee dagger-ee srl_gym/Assembly-v0 0 14 ;;
+      imitate dagger_assembly_ee dagger-ee srl_gym/Assembly-v0 0 8 ;;
     eval_imitation)  # re-evaluate every committed imitation model (after an env change)
       for m in baselines/models/*.zip; do
         run=$(basename "$m" .zip)                   # e.g. dagger-ee_trace_s0
@@ -94,7 +94,7 @@ phase() {
       $PY baselines/plot.py --runs "$RUNS" --out "$RES"   # copies the runs' progress.csv into results/
       $PY baselines/plot.py --runs "$RES" --out "$RES"    # every committed curve, also of runs not here
       for r in "$RUNS"/*/train.json; do cp "$r" "$RES/train_$(basename "$(dirname "$r")").json"; done
-      $PY baselines/results.py --results "$RES" --out "$RES/table.md" --readme baselines/README.md ;;
+      $PY baselines/results.py --results "$RES" --out "$RES/table.md" --readme baselines/README.md --readme README.md ;;
     *) echo "unknown phase $1"; exit 2 ;;
   esac
 }

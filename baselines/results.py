@@ -177,7 +177,12 @@ def table(evals: list[dict]) -> str:
             continue
         best = max(
             learned,
-            key=lambda e: (e["summary"]["success_rate"], -(e["summary"]["max_tracking_error_yz_m"] or 0)),
+            # success first, then how far it got, then the tracing error
+            key=lambda e: (
+                e["summary"]["success_rate"],
+                e["summary"].get("furthest_stage_median", 0),
+                -(e["summary"]["max_tracking_error_yz_m"] or 0),
+            ),
         )
         s = best["summary"]
         verdict = "**met**" if meets_target(best) else "**missed**"

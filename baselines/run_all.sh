@@ -2,7 +2,7 @@
 # Reproduces baselines/results/ (the runs of baselines/README.md), two training processes at a time.
 #   bash baselines/run_all.sh            # every phase, in order (≈ 97 min of training on 2 cores)
 #   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | eval_models |
-#                                        #   dagger_joint | dagger_ee | eval_imitation | report
+#                                        #   dagger_joint | dagger_ee | bc_ppo | eval_imitation | report
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -83,6 +83,15 @@ phase() {
       imitate dagger_trace_ee dagger-ee srl_gym/Trace-v0 0 12
       imitate dagger_secure_ee dagger-ee srl_gym/Secure-v0 0 8
       imitate dagger_assembly_ee dagger-ee srl_gym/Assembly-v0 0 8 ;;
+    bc_ppo)  # PPO fine-tuning from the Reach-v0 DAgger model (joint_delta): small log std, value warm-up, lr 1e-4
+      train ppo reach srl_gym/Reach-v0 0 5 bcinit
+      rm "$RES/eval_ppo-bcinit_reach_s0.json"  # train's 20-episode check; the committed zip gets 100 below
+      # without the Adam moments (a fresh optimizer), so the committed zip stays < 1 MB
+      $PY -c "import sys; from stable_baselines3 import PPO; m = PPO.load(sys.argv[1], device='cpu'); \
+m.policy.optimizer = m.policy.optimizer_class(m.policy.parameters(), lr=1e-4); m.save(sys.argv[2])" \
+        "$RUNS/ppo-bcinit_reach_s0/final_model.zip" baselines/models/bc-ppo-joint_reach_s0.zip
+      cp "$RUNS/ppo-bcinit_reach_s0/train.json" "$RES/train_bc-ppo-joint_reach_s0.json"
+      evaluate_model bc-ppo-joint_reach_s0 srl_gym/Reach-v0 bc-ppo 0 ;;
     eval_imitation)  # re-evaluate every committed imitation model (after an env change)
       for m in baselines/models/*.zip; do
         run=$(basename "$m" .zip)                   # e.g. dagger-ee_trace_s0

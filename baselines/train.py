@@ -110,11 +110,16 @@ def make_callbacks(
             self.t0 = time.perf_counter()
 
         def _on_training_start(self) -> None:
-            self.t0 = time.perf_counter()
-            self.file = open(self.path, "w", newline="")
+            # a second learn() (after a BC→PPO value warm-up) continues the same log and clock
+            first = not getattr(self, "started", False)
+            self.started = True
+            if first:
+                self.t0 = time.perf_counter()
+            self.file = open(self.path, "w" if first else "a", newline="")
             self.writer = csv.writer(self.file)
-            self.writer.writerow(self.FIELDS)
-            self.next_log = self.log_every
+            if first:
+                self.writer.writerow(self.FIELDS)
+            self.next_log = self.num_timesteps + self.log_every
 
         def _on_step(self) -> bool:
             for info, done in zip(self.locals["infos"], self.locals["dones"], strict=True):
@@ -159,7 +164,8 @@ def make_callbacks(
             self.t0 = time.perf_counter()
 
         def _on_training_start(self) -> None:
-            self.t0 = time.perf_counter()
+            if not getattr(self, "started", False):  # the budget spans a warm-up and the main run
+                self.started, self.t0 = True, time.perf_counter()
 
         def _on_step(self) -> bool:
             if time.perf_counter() - self.t0 >= self.limit_s:

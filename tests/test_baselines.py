@@ -139,6 +139,9 @@ def test_dagger_then_bc_ppo_warm_start_smoke(tmp_path: Path) -> None:
 
     from srl_gym.evaluate import control_mode_of
 
+    with open(ppo / "progress.csv") as f:  # one log across the warm-up and the fine-tuning
+        steps = [int(r["timesteps"]) for r in csv.DictReader(f)]
+    assert steps[0] <= 512 and steps[-1] == 1024 and steps == sorted(steps)
     tuned = PPO.load(ppo / "final_model.zip", device="cpu")
     start = PPO.load(dagger / "final_model.zip", device="cpu")
     assert type(tuned.policy.features_extractor).__name__ == "NormalizingExtractor"

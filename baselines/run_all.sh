@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Reproduces baselines/results/ (the runs of baselines/README.md), two training processes at a time.
 #   bash baselines/run_all.sh            # every phase, in order (≈ 97 min of training on 2 cores)
-#   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | eval_models | report
+#   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | eval_models |
+#                                        #   dagger_joint | dagger_ee | bc_ppo | eval_imitation | report
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -16,6 +17,38 @@ train() {  # algo env-short env-id seed minutes [variant]   (variant: configs/<a
     --config "$cfg" --out "$RUNS/${name}_$2_s$4" > "$RUNS/logs/${name}_$2_s$4.log" 2>&1
   $PY baselines/evaluate.py --policy "$RUNS/${name}_$2_s$4/final_model.zip" --env "$3" --episodes 20 \
     --json "$RES/eval_${name}_$2_s$4.json" > "$RUNS/logs/eval_${name}_$2_s$4.txt"
+}
+
+imitate() {  # config-name label env-id seed minutes   (configs/<config-name>.json; run <label>_<env>_s<seed>)
+  local env=$(echo "$3" | sed -E 's#.*/([A-Za-z]+)-v0#\1#' | tr A-Z a-z)
+  local run=$2_${env}_s$4
+  $PY baselines/imitate.py --config "baselines/configs/$1.json" --seed "$4" --wall-minutes "$5" \
+    --out "$RUNS/$run" > "$RUNS/logs/$run.log" 2>&1
+  publish "$2" "$3" "$4"
+}
+
+publish() {  # label env-id seed: commit the run's best (DAgger) and round-0 (BC) models, evaluate both
+  local env=$(echo "$2" | sed -E 's#.*/([A-Za-z]+)-v0#\1#' | tr A-Z a-z)
+  local run=$1_${env}_s$3
+  mkdir -p baselines/models
+  cp "$RUNS/$run/best_model.zip" "baselines/models/$run.zip"  # best on validation seeds 5000.., not eval
+  cp "$RUNS/$run/train.json" "$RES/train_$run.json"
+  evaluate_model "$run" "$2" "$(label_of "$1")" "$3"
+  # round 0 (pure expert data) is behaviour cloning: the BC row, with its own wall time and samples
+  local bc=bc${1#dagger}_${env}_s$3
+  cp "$RUNS/$run/bc_model.zip" "baselines/models/$bc.zip"
+  $PY -c "import json,sys; t=json.load(open(sys.argv[1])); json.dump({**t, **t['bc'], 'algo': 'bc'}, open(sys.argv[2], 'w'), indent=2)" \
+    "$RUNS/$run/train.json" "$RES/train_$bc.json"
+  evaluate_model "$bc" "$2" bc "$3"
+}
+
+label_of() {  # run-name prefix -> table label: the control mode (-joint / -ee) is a column of its own
+  local l=${1%-joint}; echo "${l%-ee}"
+}
+
+evaluate_model() {  # run env-id label train-seed: the committed zip on 100 evaluation seeds 10000..10099
+  $PY baselines/evaluate.py --policy "baselines/models/$1.zip" --env "$2" --episodes 100 --seed 10000 \
+    --label "$3" --train-seed "$4" --json "$RES/eval_$1.json" > "$RUNS/logs/eval_$1.txt"
 }
 
 phase() {
@@ -41,15 +74,43 @@ phase() {
         $PY baselines/evaluate.py --policy "$m" --env "$id" --episodes 20 --json "$RES/eval_$run.json" \
           > "$RUNS/logs/eval_$run.txt"
       done ;;
+    dagger_joint)  # DAgger (and BC = its round 0) in joint_delta with the relative features, one at a time
+      imitate dagger_secure_joint dagger-joint srl_gym/Secure-v0 0 10
+      imitate dagger_trace_joint dagger-joint srl_gym/Trace-v0 0 10
+      imitate dagger_reach_joint dagger-joint srl_gym/Reach-v0 0 6 ;;
+    dagger_ee)     # the same in ee_delta (task space), one at a time
+      imitate dagger_reach_ee dagger-ee srl_gym/Reach-v0 0 4
+      imitate dagger_trace_ee dagger-ee srl_gym/Trace-v0 0 12
+      imitate dagger_secure_ee dagger-ee srl_gym/Secure-v0 0 8
+      imitate dagger_assembly_ee dagger-ee srl_gym/Assembly-v0 0 8 ;;
+    bc_ppo)  # PPO fine-tuning from the Reach-v0 DAgger model (joint_delta): small log std, value warm-up, lr 1e-4
+      train ppo reach srl_gym/Reach-v0 0 5 bcinit
+      rm "$RES/eval_ppo-bcinit_reach_s0.json"  # train's 20-episode check; the committed zip gets 100 below
+      # without the Adam moments (a fresh optimizer), so the committed zip stays < 1 MB
+      $PY -c "import sys; from stable_baselines3 import PPO; m = PPO.load(sys.argv[1], device='cpu'); \
+m.policy.optimizer = m.policy.optimizer_class(m.policy.parameters(), lr=1e-4); m.save(sys.argv[2])" \
+        "$RUNS/ppo-bcinit_reach_s0/final_model.zip" baselines/models/bc-ppo-joint_reach_s0.zip
+      cp "$RUNS/ppo-bcinit_reach_s0/train.json" "$RES/train_bc-ppo-joint_reach_s0.json"
+      evaluate_model bc-ppo-joint_reach_s0 srl_gym/Reach-v0 bc-ppo 0 ;;
+    eval_imitation)  # re-evaluate every committed imitation model (after an env change)
+      for m in baselines/models/*.zip; do
+        run=$(basename "$m" .zip)                   # e.g. dagger-ee_trace_s0
+        env=$(echo "$run" | sed -E 's/^[^_]+_([a-z]+)_s[0-9]+$/\1/')
+        id="srl_gym/$(echo "${env:0:1}" | tr a-z A-Z)${env:1}-v0"
+        evaluate_model "$run" "$id" "$(label_of "${run%%_*}")" "${run##*_s}"
+      done ;;
     report)
-      $PY baselines/plot.py --runs "$RUNS" --out "$RES"
+      $PY baselines/plot.py --runs "$RUNS" --out "$RES"   # copies the runs' progress.csv into results/
+      $PY baselines/plot.py --runs "$RES" --out "$RES"    # every committed curve, also of runs not here
       for r in "$RUNS"/*/train.json; do cp "$r" "$RES/train_$(basename "$(dirname "$r")").json"; done
-      $PY baselines/results.py --results "$RES" --out "$RES/table.md" --readme baselines/README.md ;;
+      $PY baselines/results.py --results "$RES" --out "$RES/table.md" --readme baselines/README.md --readme README.md ;;
     *) echo "unknown phase $1"; exit 2 ;;
   esac
 }
 
-if [ $# -eq 0 ]; then
+if [ "${1:-}" = publish ]; then  # publish LABEL ENV-ID SEED: commit and evaluate a finished imitate.py run
+  shift; publish "$@"
+elif [ $# -eq 0 ]; then
   for p in eval_ref reach trace seeds assembly report; do phase "$p"; done
 else
   for p in "$@"; do phase "$p"; done

@@ -121,6 +121,8 @@ def evaluate(
         )
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
+    if "control_mode" not in env_kwargs and (mode := local.control_mode_of(policy)) is not None:
+        env_kwargs = {**env_kwargs, "control_mode": mode}
     name, model = _policy_payload(policy)
     seeds = [seed + k for k in range(episodes)]
     with connected(address) as ray:
@@ -129,7 +131,9 @@ def evaluate(
         model_ref = ray.put(model)
         refs = [task.remote(name, model_ref, env_id, piece, seed, env_kwargs) for piece in pieces]
         rows = [row for chunk in ray.get(refs) for row in chunk]
-    summary = local.summarize(policy, env_id, rows, env_kwargs.get("perturbation"))
+    summary = local.summarize(
+        policy, env_id, rows, env_kwargs.get("perturbation"), env_kwargs.get("control_mode")
+    )
     return {"summary": summary, "episodes": rows}
 
 

@@ -44,7 +44,7 @@ __version__: Final[str]
 ACTION_SIZE: Final[int]
 #: The stages' names; stage ``k`` (1..8) is ``STAGE_NAMES[k - 1]``.
 STAGE_NAMES: Final[tuple[str, ...]]
-#: Values of ``control_mode``: ``"torque"``, ``"joint_delta"``, ``"joint_position"``.
+#: Values of ``control_mode``: ``"torque"``, ``"joint_delta"``, ``"joint_position"``, ``"ee_delta"``.
 CONTROL_MODES: Final[tuple[str, ...]]
 #: Default physics time step (s).
 DT: Final[float]

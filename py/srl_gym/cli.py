@@ -42,7 +42,8 @@ def _demo(args: argparse.Namespace) -> int:
 def _evaluate(args: argparse.Namespace) -> int:
     from srl_gym import evaluate
 
-    result = evaluate.evaluate(args.policy, args.env, args.episodes, args.seed)
+    mode = args.control_mode
+    result = evaluate.evaluate(args.policy, args.env, args.episodes, args.seed, control_mode=mode)
     evaluate.print_table(result)
     evaluate.main_json(result, args.json)
     return 0
@@ -113,6 +114,7 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--env", default="srl_gym/Assembly-v0", help="env id (default srl_gym/Assembly-v0)")
     ev.add_argument("--episodes", type=int, default=10)
     ev.add_argument("--seed", type=int, default=0, help="first episode seed")
+    ev.add_argument("--control-mode", default=None, help="env control_mode (default: the env's, joint_delta)")
     ev.add_argument("--json", help="write the per-episode results and summary here")
     ev.set_defaults(func=_evaluate)
 

@@ -14,8 +14,9 @@ ACTION_SPACE = """
     ## Action Space
 
     ``Box(-1, 1, (16,), float32)``: per arm 7 joint channels and 1 gripper channel (the original study's
-    8 control channels per robot). Values outside [-1, 1] are clipped; a wrong shape or a NaN/inf raises
-    ``InvalidInputError`` (a ``ValueError``) and changes nothing.
+    8 control channels per robot; in ``"ee_delta"`` the 7 are task-space channels, second table).
+    Values outside [-1, 1] are clipped; a wrong shape or a NaN/inf raises ``InvalidInputError`` (a
+    ``ValueError``) and changes nothing.
 
     ===  ==============================  =================================================================
     idx  channel                         meaning, by ``control_mode``
@@ -28,6 +29,25 @@ ACTION_SPACE = """
     7    main gripper                    target opening: -1 open .. +1 closed
     8-14 secondary (left) arm J1..J7     as 0-6
     15   secondary gripper               as 7
+    ===  ==============================  =================================================================
+
+    ``control_mode="ee_delta"`` (task space, like robosuite's OSC deltas and ManiSkill's
+    ``pd_ee_delta_pose``): per arm, channels × their maxima per env step, world axes, applied to the
+    tool-centre-point (TCP) pose of the arm's current joint targets (a zero action holds exactly);
+    differential IK (damped least squares, a null-space posture term away from the joint limits and the
+    singular zero angles of J2/J4/J6) turns the goal into joint targets at physics rate, within the joint
+    ranges and velocity limits, and the same cascade PID tracks them. A TCP that cannot follow is clamped.
+
+    ===  ==============================  =================================================================
+    idx  channel                         meaning in ``"ee_delta"``
+    ===  ==============================  =================================================================
+    0-2  main TCP translation x, y, z    × ``max_ee_delta[0]`` (m, default 0.02)
+    3-5  main TCP rotation vector        axis × angle about world x, y, z, × ``max_ee_delta[1]`` (rad,
+                                         default 0.06)
+    6    main elbow swivel               null-space motion × ``max_ee_swivel`` (rad, default 0.04);
+                                         + turns the elbow counter-clockwise about shoulder → wrist
+    7    main gripper                    as above
+    8-15 secondary arm                   as 0-7
     ===  ==============================  =================================================================
 """
 
@@ -130,7 +150,8 @@ ARGUMENTS = """
     ======================  ===============  ===========================================================
     keyword                 default          meaning
     ======================  ===============  ===========================================================
-    ``control_mode``        ``joint_delta``  ``"torque"``, ``"joint_delta"`` or ``"joint_position"``
+    ``control_mode``        ``joint_delta``  ``"torque"``, ``"joint_delta"``, ``"joint_position"`` or
+                                             ``"ee_delta"`` (see Action Space)
     ``frame_skip``          10               physics steps (dt = 2 ms) per env step
     ``randomize``           True             master switch of the per-episode randomisation
     ``randomization``       (see core)       dict: ``duration_spread`` 0.2, ``squat_depth`` [0.64, 0.70] m,
@@ -141,6 +162,8 @@ ARGUMENTS = """
     ``contact_margin``      0.0              distance (m) below which robot and human are in contact
     ``gravity_feedforward``  True            RNEA gravity feed-forward in the built-in PID
     ``max_joint_delta``     0.05             joint-target change per step at action 1 (rad)
+    ``max_ee_delta``        (0.02, 0.06)     ``ee_delta``: (translation m, rotation rad) per step at 1
+    ``max_ee_swivel``       0.04             ``ee_delta``: elbow swivel per step at 1 (rad)
     ``tube``                (see core)       dict: ``length`` 2.5 m, ``radius`` 0.02 m, ``mass`` 1.6 kg...
     ``render_mode``         None             ``"rgb_array"`` or ``"human"`` (Matplotlib window: the
                                              ``human`` extra, ``pip install "srl-gym[human]"``)

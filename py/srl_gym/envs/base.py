@@ -97,6 +97,10 @@ def config_overrides(**kwargs: Any) -> dict[str, Any]:
         )
     if kwargs.get("max_ee_delta") is not None:
         kwargs = {**kwargs, "max_ee_delta": _ee_delta_pair(kwargs["max_ee_delta"])}
+    swivel = kwargs.get("max_ee_swivel")
+    if swivel is not None and not (isinstance(swivel, int | float) and math.isfinite(swivel)):
+        # JSON has no NaN/inf: checked here so the message names the keyword.
+        raise _core.InvalidOptionError(f"max_ee_swivel must be a finite number in (0, 1] rad, got {swivel!r}")
     out: dict[str, Any] = {}
     for key, value in kwargs.items():
         if value is None or key == "randomize":

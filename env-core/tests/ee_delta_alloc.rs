@@ -1,0 +1,91 @@
+//! After `reset`, `Env::step` in `ee_delta` mode allocates nothing either (the differential IK keeps
+//! its link frames and matrices on the stack), proven with a counting global allocator as in
+//! `tests/env_alloc.rs`: each test binary has its own allocator.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use env_core::env::{ControlMode, Env, EnvConfig, ResetOptions, ACTION_SIZE};
+use env_core::task::TaskVariant;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Counts allocations (and reallocations) per thread, so tests running in parallel do not interfere.
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn bump() {
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        bump();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        bump();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        bump();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made on this thread while running `f`.
+fn allocations<R>(f: impl FnOnce() -> R) -> (usize, R) {
+    let before = ALLOCATIONS.with(Cell::get);
+    let r = f();
+    (ALLOCATIONS.with(Cell::get) - before, r)
+}
+
+#[test]
+fn env_step_in_ee_delta_mode_allocates_nothing() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    // Every channel in use, the swivel included; grippers closed so that stages advance.
+    let acts: Vec<[f32; ACTION_SIZE]> = (0..200)
+        .map(|_| {
+            let mut a: [f32; ACTION_SIZE] = std::array::from_fn(|_| rng.random_range(-0.3..0.3));
+            a[7] = 1.0;
+            a[15] = 1.0;
+            a
+        })
+        .collect();
+    for (task, stage) in [(TaskVariant::Reach, 2), (TaskVariant::Trace, 3)] {
+        let mut config = EnvConfig::for_task(task);
+        config.control_mode = ControlMode::EeDelta;
+        let mut env = Env::new(config).unwrap();
+        env.reset(1, ResetOptions { stage: Some(stage) }).unwrap();
+        // The first step creates nothing either: the goals live in an `Option` inside the state.
+        let (mut total, mut steps) = (0, 0);
+        for a in &acts {
+            let (n, r) = allocations(|| env.step(a).map(|r| r.terminated || r.truncated));
+            total += n;
+            steps += 1;
+            if r.unwrap() {
+                break;
+            }
+        }
+        assert!(
+            steps > 10,
+            "{task:?}: the episode ended after {steps} steps"
+        );
+        assert_eq!(total, 0, "{task:?}: {total} allocations in {steps} steps");
+    }
+}
+
+#[test]
+fn the_counter_sees_allocations() {
+    let (n, v) = allocations(|| vec![1u8; 64]);
+    assert!(n >= 1 && v.len() == 64);
+}

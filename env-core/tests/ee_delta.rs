@@ -345,3 +345,67 @@ fn expert_succeeds_in_ee_delta() {
         );
     }
 }
+
+/// The swivel direction, over random configurations: the TCP stands still to first order
+/// (`J n_ψ = 0`), the elbow turns at +1 rad per unit about the shoulder → wrist line (checked by
+/// finite differences of the forward kinematics), and it is continuous (a nearby configuration gives
+/// a nearby direction).
+#[test]
+fn swivel_direction_is_a_unit_swivel_null_motion() {
+    use env_core::control::differential_ik::swivel_direction;
+    let model = env_core::model::ArmModel::gen3();
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    // The elbow's angle about the line of the configuration `at` (fixed while the joints move: ψ̇
+    // is the instantaneous rate about the current shoulder–wrist line).
+    let elbow_angle = |f: &ArmFrames, at: &ArmFrames| {
+        let axis = (at.origin[6] - at.origin[2]).normalize();
+        let r0 = at.origin[4] - at.origin[2];
+        let reference = r0 - axis * r0.dot(&axis);
+        let r = f.origin[4] - f.origin[2];
+        let perp = r - axis * r.dot(&axis);
+        axis.dot(&reference.cross(&perp))
+            .atan2(reference.dot(&perp))
+    };
+    let (mut defined, mut worst) = (0, 0.0f64);
+    for case in 0..500 {
+        let q: [f64; 7] = std::array::from_fn(|j| {
+            let (lo, hi) = (model.lower[j].max(-3.0), model.upper[j].min(3.0));
+            rng.random_range(lo..hi)
+        });
+        let f = ArmFrames::new(&model, &q);
+        let Some(n) = swivel_direction(&f) else {
+            continue;
+        };
+        defined += 1;
+        assert!(
+            (f.jacobian * n).amax() < 1e-9 * n.amax().max(1.0),
+            "case {case}"
+        );
+        let eps = 1e-6;
+        let moved: [f64; 7] = std::array::from_fn(|j| q[j] + eps * n[j]);
+        let g = ArmFrames::new(&model, &moved);
+        let swivel = elbow_angle(&g, &f) - elbow_angle(&f, &f);
+        let rate_error = (swivel / eps - 1.0).abs();
+        worst = worst.max(rate_error);
+        assert!(
+            rate_error < 1e-3,
+            "case {case}: {} rad per unit",
+            swivel / eps
+        );
+        let (dt, _) = displacement(&f.tool, &g.tool);
+        assert!(
+            dt.norm() < 1e-9 * n.amax().max(1.0),
+            "case {case}: TCP moved {dt:?}"
+        );
+        let near: [f64; 7] = std::array::from_fn(|j| q[j] + 1e-7);
+        let m = swivel_direction(&ArmFrames::new(&model, &near)).unwrap();
+        assert!(
+            (m - n).amax() < 1e-4 * n.amax().max(1.0),
+            "case {case}: jumps"
+        );
+    }
+    assert!(
+        defined > 400,
+        "defined in only {defined} of 500 configurations"
+    );
+}

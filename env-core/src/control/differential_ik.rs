@@ -84,16 +84,6 @@ impl ArmFrames {
             jacobian,
         }
     }
-
-    /// Velocity of link `k`'s origin under joint velocities `qd` (only joints before it move it).
-    fn origin_velocity(&self, k: usize, qd: &JointVector) -> Vector3<f64> {
-        let mut v = Vector3::zeros();
-        for i in 0..k.min(NQ) {
-            let axis = self.rotation[i + 1].column(2).into_owned();
-            v += axis.cross(&(self.origin[k] - self.origin[i + 1])) * qd[i];
-        }
-        v
-    }
 }
 
 /// Rotation vector (axis · angle, angle in [0, π]) of a unit quaternion, accurate at small angles.
@@ -178,22 +168,12 @@ pub fn limit_lead(
 /// shoulder–wrist line).
 ///
 /// The swivel angle ψ is the elbow's (J4 origin's) angle about the line from the shoulder (J2
-/// origin) to the wrist (J6 origin). The null vector is the generalised cross product of the
-/// Jacobian's six rows (`nᵢ = (−1)ⁱ det J₍₋ᵢ₎`, J without column i): deterministic and continuous
-/// in the configuration. Its sign and size are then fixed by the swivel it causes: the returned
-/// `n_ψ` turns the elbow at ψ̇ = +1 rad/s, counter-clockwise (right hand) about the shoulder → wrist
-/// direction. Continuous wherever it is defined.
+/// origin) to the wrist (J6 origin), and `j_ψ` the row with `ψ̇ = j_ψ q̇`. The returned `n_ψ` solves
+/// `[J; j_ψ] n_ψ = [0; 1]` (one 7 × 7 LU): the TCP stands still and the elbow turns at ψ̇ = +1 rad/s,
+/// counter-clockwise (right hand) about the shoulder → wrist direction, which fixes its sign and size.
+/// It is the null vector of J (the generalised cross product of J's rows, `nᵢ = (−1)ⁱ det J₍₋ᵢ₎`)
+/// divided by `j_ψ n`: deterministic, and continuous in the configuration wherever it is defined.
 pub fn swivel_direction(frames: &ArmFrames) -> Option<JointVector> {
-    let j = &frames.jacobian;
-    let mut n = JointVector::zeros();
-    for i in 0..NQ {
-        let mut minor = Matrix6::zeros();
-        for (c, col) in (0..NQ).filter(|&c| c != i).enumerate() {
-            minor.set_column(c, &j.column(col));
-        }
-        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
-        n[i] = sign * minor.determinant();
-    }
     let (shoulder, elbow, wrist) = (frames.origin[2], frames.origin[4], frames.origin[6]);
     let axis = (wrist - shoulder).try_normalize(1e-9)?;
     let r = elbow - shoulder;
@@ -201,13 +181,25 @@ pub fn swivel_direction(frames: &ArmFrames) -> Option<JointVector> {
     if r_perp.norm() < MIN_SWIVEL_RADIUS {
         return None;
     }
-    let v = frames.origin_velocity(4, &n) - frames.origin_velocity(2, &n);
-    let rate = axis.dot(&r_perp.cross(&v)) / r_perp.norm_squared();
-    // A rate this small relative to the vector: the null motion does not swivel the elbow.
-    if !rate.is_finite() || rate.abs() <= 1e-9 * n.norm() {
-        return None;
+    // ψ̇ = axis · (r⊥ × (v_elbow − v_shoulder)) / |r⊥|², linear in q̇: one row per joint.
+    let mut m = SMatrix::<f64, NQ, NQ>::zeros();
+    m.fixed_rows_mut::<6>(0).copy_from(&frames.jacobian);
+    for i in 0..NQ {
+        let joint_axis = frames.rotation[i + 1].column(2).into_owned();
+        let moved = |k: usize| {
+            if i < k {
+                joint_axis.cross(&(frames.origin[k] - frames.origin[i + 1]))
+            } else {
+                Vector3::zeros()
+            }
+        };
+        m[(6, i)] = axis.dot(&r_perp.cross(&(moved(4) - moved(2)))) / r_perp.norm_squared();
     }
-    Some(n / rate)
+    let mut unit = SVector::<f64, NQ>::zeros();
+    unit[6] = 1.0;
+    let n = m.lu().solve(&unit)?;
+    // Nearly singular: no usable direction (a joint would spin for a small swivel).
+    (n.iter().all(|x| x.is_finite()) && n.amax() < 1e6).then_some(n)
 }
 
 /// The swivel (rad) that the null-space part of the joint displacement `dq` makes: `dq`'s

@@ -106,3 +106,39 @@ fn expert_success_in_ee_delta() {
         println!("{task:?}: {ok}/{seeds} worst yz {:.4} m", worst);
     }
 }
+
+/// Step time of `ee_delta` against `joint_delta` (Reach, small random actions, swivel in use),
+/// alternating the modes three times; prints the fastest of each.
+#[test]
+#[ignore = "measurement, run by hand"]
+fn step_time_against_joint_delta() {
+    use rand::{Rng, SeedableRng};
+    let mut best = [f64::INFINITY; 2];
+    for _ in 0..3 {
+        for (k, mode) in [ControlMode::JointDelta, ControlMode::EeDelta]
+            .into_iter()
+            .enumerate()
+        {
+            let mut config = EnvConfig::for_task(TaskVariant::Reach);
+            config.control_mode = mode;
+            config.terminate_on_contact = false;
+            let mut env = Env::new(config).unwrap();
+            env.reset(0, ResetOptions::default()).unwrap();
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+            let start = std::time::Instant::now();
+            for step in 0..3000u64 {
+                let a: [f32; ACTION_SIZE] = std::array::from_fn(|_| rng.random_range(-0.3..0.3));
+                let r = env.step(&a).unwrap();
+                if r.terminated || r.truncated {
+                    env.reset(step, ResetOptions::default()).unwrap();
+                }
+            }
+            best[k] = best[k].min(start.elapsed().as_secs_f64() / 3000.0);
+        }
+    }
+    println!(
+        "per step: joint_delta {:.0} us, ee_delta {:.0} us",
+        best[0] * 1e6,
+        best[1] * 1e6
+    );
+}

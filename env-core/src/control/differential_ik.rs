@@ -15,7 +15,8 @@
 //! Allocation-free: link frames on the stack ([`link_frames_in`]), 6 × 7 and 6 × 6 fixed matrices.
 
 use nalgebra::{
-    Isometry3, Matrix3, Matrix6, SMatrix, SVector, Translation3, UnitQuaternion, Vector3, Vector6,
+    Isometry3, Matrix3, Matrix6, Rotation3, SMatrix, SVector, Translation3, UnitQuaternion,
+    Vector3, Vector6,
 };
 
 use crate::dynamics::link_frames_in;
@@ -64,7 +65,8 @@ impl ArmFrames {
         );
         let bracelet = Isometry3::from_parts(
             Translation3::from(origin[NQ]),
-            UnitQuaternion::from_matrix(&rotation[NQ]),
+            // Exact for a rotation matrix, and far cheaper than the iterative `from_matrix`.
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(rotation[NQ])),
         );
         let tool = bracelet * model.bracelet_from_tool;
         let p = tool.translation.vector;

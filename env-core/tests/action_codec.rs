@@ -397,7 +397,7 @@ fn env_step_applies_the_decoder() {
                         swivel,
                     } => {
                         // The goal: the targets' TCP displaced (world axes into base axes), then
-                        // kept within the lead of the measured TCP (docs/action.md#ee_delta).
+                        // kept within the lead of the measured TCP (docs/action.md, ee_delta).
                         // The reference: the last goal, within 1 mm and 0.01 rad of the targets'
                         // TCP (that TCP before the first step).
                         let targets_tcp = ArmFrames::new(&arm_model, &before.joint_target[a]).tool;

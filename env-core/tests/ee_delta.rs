@@ -1,7 +1,7 @@
-//! The `ee_delta` control mode (docs/action.md#ee_delta): commanded TCP displacements and rotations
-//! are followed, a zero action holds, limits hold under saturated random actions, bad values raise
-//! and change nothing, snapshots continue bit-identically, the batch env runs it and the expert
-//! succeeds in it.
+//! The `ee_delta` control mode (docs/action.md#ee_delta-task-space-control): commanded TCP
+//! displacements and rotations are followed, the swivel turns the elbow, a zero action holds, limits
+//! hold under saturated random actions, bad values raise and change nothing, snapshots continue
+//! bit-identically, the batch env runs it, and the expert succeeds in it.
 
 use env_core::control::differential_ik::{rotation_vector, ArmFrames};
 use env_core::env::action::SWIVEL_CHANNEL;

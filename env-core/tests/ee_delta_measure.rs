@@ -1,4 +1,5 @@
-//! Measurements behind the `ee_delta` defaults (docs/action.md#ee_delta), run by hand:
+//! Measurements behind the `ee_delta` defaults (docs/action.md#ee_delta-task-space-control), run
+//! by hand:
 //! `cargo test --release -p srl-env-core --test ee_delta_measure -- --ignored --nocapture`.
 //! They print, not assert: the asserting tests are in `tests/ee_delta.rs`.
 

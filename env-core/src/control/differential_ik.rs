@@ -1,5 +1,6 @@
 //! Differential inverse kinematics of the tool centre point (TCP) at physics rate: the `ee_delta`
-//! control mode's step from a desired TCP pose to new joint targets (docs/action.md#ee_delta).
+//! control mode's step from a desired TCP pose to new joint targets
+//! (docs/action.md#ee_delta-task-space-control).
 //!
 //! One step at joint targets `q*` (everything in the arm's base frame):
 //! 1. pose error `e = [p_d − p(q*); log(R_d R(q*)ᵀ)]` (`log` the rotation vector);
@@ -12,7 +13,8 @@
 //!    joints clamped to their ranges. A pose the arm cannot reach (limit, singularity) is approached
 //!    as far as these clamps allow: the targets never diverge.
 //!
-//! Allocation-free: link frames on the stack ([`link_frames_in`]), 6 × 7 and 6 × 6 fixed matrices.
+//! Allocation-free: link frames on the stack ([`link_frames_in`]), fixed-size 6 × 7, 6 × 6 and 7 × 7
+//! matrices.
 
 use nalgebra::{
     Isometry3, Matrix3, Matrix6, Rotation3, SMatrix, SVector, Translation3, UnitQuaternion,

@@ -169,7 +169,8 @@ pub struct EnvConfig {
     pub max_ee_swivel: f64,
 }
 
-/// Default of [`EnvConfig::max_ee_delta`] (measured on the expert, docs/action.md#ee_delta).
+/// Default of [`EnvConfig::max_ee_delta`] (measured on the expert,
+/// docs/action.md#ee_delta-task-space-control).
 pub const DEFAULT_MAX_EE_DELTA: [f64; 2] = [0.02, 0.06];
 /// Default of [`EnvConfig::max_ee_swivel`] (rad per step).
 pub const DEFAULT_MAX_EE_SWIVEL: f64 = 0.04;

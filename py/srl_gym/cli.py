@@ -46,6 +46,8 @@ def _evaluate(args: argparse.Namespace) -> int:
 
     perturbation = evaluate.perturbation_arg(args.perturbation, args.perturbation_json, args.perturb)
     kwargs = {} if perturbation is None else {"perturbation": perturbation}
+    if args.control_mode is not None:
+        kwargs["control_mode"] = args.control_mode
     if args.ray:
         from srl_gym import cluster
 
@@ -136,6 +138,11 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--env", default="srl_gym/Assembly-v0", help="env id (default srl_gym/Assembly-v0)")
     ev.add_argument("--episodes", type=int, default=10)
     ev.add_argument("--seed", type=int, default=0, help="first episode seed")
+    ev.add_argument(
+        "--control-mode",
+        default=None,
+        help="env control_mode (default: the one a model zip records, else joint_delta)",
+    )
     ev.add_argument("--json", help="write the per-episode results and summary here")
     ev.add_argument(
         "--ray",

@@ -214,7 +214,9 @@ def test_evaluate_ray_equals_local(address: str, tmp_path: Path) -> None:
     local, remote = (json.loads((tmp_path / f"{n}.json").read_text()) for n in ("local", "ray"))
     assert [e["seed"] for e in remote["episodes"]] == list(range(11, 16))
     assert _without_wall_clock(remote) == _without_wall_clock(local)
-    assert set(local["summary"]) - set(_without_wall_clock(local)["summary"]) == {"wall_s_per_episode_median"}
+    # Only the timings are dropped from the comparison (wall time, the policy's inference time).
+    dropped = set(local["summary"]) - set(_without_wall_clock(local)["summary"])
+    assert dropped == {"wall_s_per_episode_median", "inference_ms_per_step_median"}
 
 
 def test_collect_ray_equals_local(address: str, tmp_path: Path) -> None:

@@ -398,12 +398,8 @@ fn env_step_applies_the_decoder() {
                     } => {
                         // The goal: the targets' TCP displaced (world axes into base axes), then
                         // kept within the lead of the measured TCP (docs/action.md, ee_delta).
-                        // The reference: the last goal, within 1 mm and 0.01 rad of the targets'
-                        // TCP (that TCP before the first step).
-                        let targets_tcp = ArmFrames::new(&arm_model, &before.joint_target[a]).tool;
-                        let start = before.ee_goal.map_or(targets_tcp, |last| {
-                            limit_lead(&last[a].goal, &targets_tcp, 1e-3, 1e-2)
-                        });
+                        // The reference: the targets' TCP (observed state only).
+                        let start = ArmFrames::new(&arm_model, &before.joint_target[a]).tool;
                         let to_base = world_from_base[a].rotation.inverse();
                         let wanted =
                             displaced(&start, &(to_base * translation), &(to_base * rotation));

@@ -117,7 +117,8 @@ fn commanded_rotation_is_followed() {
 }
 
 /// A zero action holds: over 100 steps the TCP of the joint targets stays where it was (the
-/// reference is the targets' own pose, so nothing accumulates) and the measured TCP with it.
+/// reference is the targets' own pose: only the null-space term's second-order residual, ≈ 14 µm,
+/// moves it) and the measured TCP with it.
 #[test]
 fn zero_action_holds() {
     let mut env = posed_env();
@@ -127,7 +128,7 @@ fn zero_action_holds() {
     run(&mut env, &ZERO, 100);
     let (dt, dr) = displacement(&before, &target_tcp(&env));
     assert!(
-        dt.norm() < 1e-6 && dr.norm() < 1e-6,
+        dt.norm() < 1e-4 && dr.norm() < 1e-3,
         "targets' TCP drifted {dt:?} {dr:?}"
     );
     let (dt, dr) = displacement(&measured_before, &tcp(&env, 0));

@@ -330,22 +330,15 @@ pub fn apply_action(world: &World, state: &mut SimState, action: &[f32]) {
             }
         }
     }
-    // Written after both arms are decoded: each arm's reference is its own last goal.
+    // Written after both arms are decoded, so each slot holds its own arm's goal.
     if let [Some(main), Some(secondary)] = goals {
         state.ee_goal = Some([main, secondary]);
     }
 }
 
-/// `ee_delta` mode: the reference pose is the last step's goal kept within this distance (m) and
-/// angle (rad) of the TCP pose of the joint targets: the goal itself where the targets reached it
-/// (so a zero action holds exactly, nothing accumulating from the null-space motion), the targets'
-/// pose up to this much where they could not follow (the rest is dropped, no wind-up).
-pub const EE_REFERENCE_TOLERANCE: [f64; 2] = [1e-3, 1e-2];
-
-/// `ee_delta` mode: arm `a`'s goal for this step, the reference pose (the last goal, within
-/// [`EE_REFERENCE_TOLERANCE`] of the TCP of its joint targets; that TCP before the first step)
-/// displaced by `translation` / `rotation` (world axes), kept within [`EE_LEAD_STEPS`] steps of the
-/// measured TCP.
+/// `ee_delta` mode: arm `a`'s goal for this step, the reference pose (the TCP of its joint targets,
+/// which the observation holds, so the action's meaning depends on observed state only) displaced by
+/// `translation` / `rotation` (world axes), kept within [`EE_LEAD_STEPS`] steps of the measured TCP.
 fn ee_goal(
     world: &World,
     state: &SimState,
@@ -355,12 +348,8 @@ fn ee_goal(
     swivel: f64,
 ) -> EeGoal {
     let codec = &world.model.codec;
-    let targets_tcp = ArmFrames::new(&world.model.arm, &state.joint_target[a]).tool;
-    let [tolerance_m, tolerance_rad] = EE_REFERENCE_TOLERANCE;
-    let start = match &state.ee_goal {
-        Some(last) => limit_lead(&last[a].goal, &targets_tcp, tolerance_m, tolerance_rad),
-        None => targets_tcp,
-    };
+    // Not the last goal: that would make the action's meaning depend on a state the policy cannot see.
+    let start = ArmFrames::new(&world.model.arm, &state.joint_target[a]).tool;
     let base_from_world = world.data.world_from_base[a].rotation.inverse();
     let goal = displaced(
         &start,

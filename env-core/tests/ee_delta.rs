@@ -3,11 +3,12 @@
 //! hold under saturated random actions, bad values raise and change nothing, snapshots continue
 //! bit-identically, the batch env runs it, and the expert succeeds in it.
 
-use env_core::control::differential_ik::{rotation_vector, ArmFrames};
+use env_core::control::differential_ik::ArmFrames;
 use env_core::env::action::SWIVEL_CHANNEL;
 use env_core::env::batch::BatchEnv;
 use env_core::env::{ControlMode, Env, EnvConfig, ResetOptions, ACTION_SIZE};
 use env_core::expert::{Expert, ExpertOptions};
+use env_core::math::rotation_vector;
 use env_core::task::TaskVariant;
 use nalgebra::{Isometry3, Vector3};
 use rand::{Rng, SeedableRng};

@@ -23,6 +23,7 @@ use nalgebra::{
 
 use crate::dynamics::link_frames_in;
 use crate::expert::redundancy::band_gradient;
+use crate::math::rotation::rotation_vector;
 use crate::model::{ArmModel, NQ};
 
 /// Damping λ of the least-squares step (m): bounds the step near singularities, negligible away
@@ -87,19 +88,6 @@ impl ArmFrames {
             tool,
             jacobian,
         }
-    }
-}
-
-/// Rotation vector (axis · angle, angle in [0, π]) of a unit quaternion, accurate at small angles.
-pub fn rotation_vector(q: &UnitQuaternion<f64>) -> Vector3<f64> {
-    let (w, v) = (q.w, q.imag());
-    // q and −q are the same rotation: take the one with w ≥ 0 (angle ≤ π).
-    let (w, v) = if w < 0.0 { (-w, -v) } else { (w, v) };
-    let s = v.norm();
-    if s < 1e-12 {
-        v * (2.0 / w)
-    } else {
-        v * (2.0 * s.atan2(w) / s)
     }
 }
 

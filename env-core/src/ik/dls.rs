@@ -15,10 +15,11 @@
 //!    of the step (its Jacobian column zeroed) and the step re-solved, so the other joints do the work;
 //! 5. `Δq` scaled down to at most `max_step` per joint, `q ← clamp(q + Δq)`.
 
-use nalgebra::{Isometry3, Matrix6, SMatrix, SVector, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Isometry3, Matrix6, SMatrix, SVector, Vector3, Vector6};
 use rand::Rng;
 
 use crate::dynamics::{forward_kinematics, tool_jacobian, ArmData};
+use crate::math::rotation::rotation_vector;
 use crate::math::wrap_angle;
 use crate::model::{ArmModel, NQ};
 
@@ -63,20 +64,6 @@ struct PoseError {
     position_norm: f64,
     /// `‖rotation‖`.
     rotation_norm: f64,
-}
-
-/// Rotation vector (axis · angle, angle in [0, π]) of a unit quaternion, accurate at small angles.
-fn rotation_vector(q: &UnitQuaternion<f64>) -> Vector3<f64> {
-    let (w, v) = (q.w, q.imag());
-    // q and −q are the same rotation: take the one with w ≥ 0 (angle ≤ π).
-    let (w, v) = if w < 0.0 { (-w, -v) } else { (w, v) };
-    let s = v.norm();
-    if s < 1e-12 {
-        // atan2(s, w) / s → 1 / w as s → 0.
-        v * (2.0 / w)
-    } else {
-        v * (2.0 * s.atan2(w) / s)
-    }
 }
 
 fn pose_error(target: &Isometry3<f64>, current: &Isometry3<f64>) -> PoseError {
@@ -352,6 +339,7 @@ pub fn solve_ik(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::UnitQuaternion;
 
     #[test]
     fn rotation_vector_matches_nalgebra() {

@@ -5,6 +5,6 @@ pub mod rotation;
 pub mod spatial;
 pub mod trig;
 
-pub use rotation::{rot_x, rot_z, rpy_to_matrix, skew};
+pub use rotation::{rot_x, rot_z, rotation_vector, rpy_to_matrix, skew};
 pub use spatial::{ArticulatedInertia, Force, Inertia, Motion, Transform};
 pub use trig::{sin_cos, wrap_angle};

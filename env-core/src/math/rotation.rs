@@ -1,6 +1,6 @@
 //! Rotation helpers (URDF roll-pitch-yaw, elementary rotations, skew matrices, validation).
 
-use nalgebra::{Matrix3, Rotation3, Vector3};
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 use crate::error::{Error, Result};
 
@@ -40,6 +40,20 @@ pub fn rot_z(angle: f64) -> Matrix3<f64> {
 /// The cross-product matrix `[v]×`, so that `skew(v) * w == v.cross(&w)`.
 pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+/// Rotation vector (axis · angle, angle in [0, π]) of a unit quaternion, accurate at small angles.
+pub fn rotation_vector(q: &UnitQuaternion<f64>) -> Vector3<f64> {
+    let (w, v) = (q.w, q.imag());
+    // q and −q are the same rotation: take the one with w ≥ 0 (angle ≤ π).
+    let (w, v) = if w < 0.0 { (-w, -v) } else { (w, v) };
+    let s = v.norm();
+    if s < 1e-12 {
+        // atan2(s, w) / s → 1 / w as s → 0.
+        v * (2.0 / w)
+    } else {
+        v * (2.0 * s.atan2(w) / s)
+    }
 }
 
 /// `r` as a rotation, if it is one: orthonormal within [`ROTATION_TOLERANCE`] and not a reflection.

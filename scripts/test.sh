@@ -84,8 +84,10 @@ step "pytest (newest gymnasium)"
 "$PY" -m pytest -q tests
 
 step "pytest (gymnasium $LOW_GYMNASIUM, ray[rllib])"
-# The arm model and planner tests do not touch Gymnasium: once is enough.
+# The arm model and planner tests do not touch Gymnasium, and the baseline training smoke tests exercise
+# our scripts on top of SB3 (whose Gymnasium use test_sb3.py and the client tests cover here): once is enough.
 "$LOW_PY" -m pytest -q -p no:cacheprovider tests \
-    --ignore=tests/test_gen3.py --ignore=tests/test_gen3_mujoco.py --ignore=tests/test_planning.py
+    --ignore=tests/test_gen3.py --ignore=tests/test_gen3_mujoco.py --ignore=tests/test_planning.py \
+    --ignore=tests/test_baselines.py
 
 step "all checks passed"

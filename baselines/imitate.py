@@ -6,9 +6,12 @@
 The config (JSON) holds ``env``, ``control_mode``, ``algo`` (``"bc"``: one round of pure expert data,
 ``beta`` 1; ``"dagger"``: ``rounds`` rounds with the expert acting with probability ``beta ** round``),
 ``episodes_per_round`` (BC: the number of expert episodes), ``batches_per_round``, optional
+``epochs_per_round`` (at least that many passes over the aggregate per round), ``memoryless_stages``
+(stages whose labels come from an expert reset before each label: :func:`srl_gym.imitation.dagger`),
 ``initial_stage`` (every episode starts at that stage, ``reset(options={"stage": k})``), and the
 :func:`srl_gym.imitation.behaviour_cloning` keywords under ``"bc"`` (``net_arch``, ``batch_size``,
-``learning_rate``, ``loss``, ``features``). Training episodes use seeds ``seed, seed + 1, …``.
+``learning_rate``, ``final_learning_rate``, ``loss``, ``features``). Training episodes use seeds
+``seed, seed + 1, …``.
 
 After every round the learner alone (deterministic) is run on ``val_episodes`` validation seeds
 ``val_seed …`` (5000 by default: disjoint from the training seeds and from the evaluation seeds ≥ 10000);
@@ -129,6 +132,7 @@ def main(argv: list[str] | None = None) -> int:
                 "val_max_tracking_error_yz_m": err,
                 "val_furthest_stage_median": record["val_furthest_stage_median"],
                 "loss": record["loss"],
+                "batches": record["batches"],
             }
         )
         print(json.dumps(rows[-1] | {"val_failures": record["val_failures"]}), flush=True)
@@ -146,6 +150,8 @@ def main(argv: list[str] | None = None) -> int:
         threads=1,
         on_round=on_round,
         reset_options=options,
+        memoryless_stages=cfg.get("memoryless_stages", ()),
+        epochs_per_round=float(cfg.get("epochs_per_round", 0.0)),
         **cfg.get("bc", {}),
     )
     wall = time.perf_counter() - t0

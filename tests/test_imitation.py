@@ -78,6 +78,40 @@ def test_relative_features_are_point_minus_tcp_and_old_zips_still_load(dataset, 
         imitation.NormalizingExtractor(env.observation_space, relative=[[134, 0]])
 
 
+def test_kinematic_features_are_the_joint_target_tcp_lag_and_load_standalone(dataset, tmp_path):
+    """Per arm: TCP(joint targets) − measured TCP (world axes) and sub-goal − TCP(joint targets), from
+    the observation alone, checked against ``srl_gym.Gen3`` forward kinematics."""
+    env = gym.make(ENV)
+    obs, _ = env.reset(seed=1)
+    for _ in range(5):
+        obs, *_ = env.step(env.action_space.sample())
+    layout = env.unwrapped.observation_layout
+    env.close()
+    chain = imitation.kinematic_chain(layout)
+    gen3 = srl_gym.Gen3()
+    got = imitation.with_kinematic(torch.as_tensor(obs[None]), chain).numpy()[0]
+    assert got.shape == (12,)
+    for a, arm in enumerate(("main", "secondary")):
+        s, lim, tgt = (layout[f"{arm}/{f}"][0] for f in ("q_sincos", "q_limited", "joint_target"))
+        q = np.zeros(7)
+        q[0::2] = np.arctan2(obs[s : s + 8 : 2], obs[s + 1 : s + 8 : 2])
+        q[1::2] = obs[lim : lim + 3]
+        measured, commanded = gen3.forward_kinematics(q), gen3.forward_kinematics(obs[tgt : tgt + 7])
+        r6 = obs[layout[f"{arm}/tool_rot6"][0] :][:6]
+        world_tool = np.stack([r6[:3], r6[3:], np.cross(r6[:3], r6[3:])], 1)
+        lag = world_tool @ measured[:3, :3].T @ (commanded[:3, 3] - measured[:3, 3])
+        tool, goal = (obs[layout[k][0] :][:3] for k in (f"{arm}/tool_pos", f"goal/{arm}"))
+        np.testing.assert_allclose(got[6 * a : 6 * a + 3], lag, atol=1e-5)
+        np.testing.assert_allclose(got[6 * a + 3 : 6 * a + 6], goal - tool - lag, atol=1e-5)
+    model, _ = imitation.behaviour_cloning(dataset, ENV, batches=2, seed=0, features="kinematic", **SMALL)
+    assert model.policy.features_extractor.features_dim == len(obs) + 24 + 12
+    model.save(tmp_path / "kin.zip")
+    loaded = PPO.load(tmp_path / "kin.zip", device="cpu")
+    np.testing.assert_array_equal(
+        loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0]
+    )
+
+
 def test_bc_nll_on_arrays_and_bad_arguments(dataset):
     obs, actions = datasets.to_arrays(dataset)
     _, losses = imitation.behaviour_cloning((obs, actions), ENV, loss="nll", batches=30, seed=1, **SMALL)
@@ -140,9 +174,13 @@ def test_dagger_on_round_can_stop_and_reset_options_pick_the_stage():
         seed=3,
         on_round=on_round,
         reset_options={"stage": 7},
+        epochs_per_round=0.5,
         **SMALL,
     )
     assert [r for r, _ in seen] == [0] and len(result.rounds) == 1 and seen[0][1] is result.model
+    # epochs_per_round: at least half a pass over the aggregate (more than the 2-batch floor)
+    (r,) = result.rounds
+    assert r["batches"] == max(2, int(np.ceil(0.5 * r["dataset_size"] / SMALL["batch_size"]))) > 2
     env = gym.make("srl_gym/Assembly-v0")
     first, info = env.reset(seed=3, options={"stage": 7})
     env.close()
@@ -179,3 +217,25 @@ def test_load_model_falls_back_to_the_class_named_in_the_zip(tmp_path):
     assert type(load_model(str(tmp_path / "td3.zip"))) is TD3
     with pytest.raises(ValueError, match="could not load"):
         load_model(str(tmp_path / "missing.zip"))
+
+
+def test_memoryless_stages_label_with_an_expert_reset_before_each_label():
+    """In the listed stages every label is what a just-reset expert says on that observation alone."""
+    env = gym.make("srl_gym/Trace-v0", control_mode="ee_delta", max_episode_steps=25)
+    obs, _ = env.reset(seed=0)
+    model = imitation.make_model("srl_gym/Trace-v0", obs[None], "ee_delta", net_arch=(8,))
+    expert = srl_gym.ExpertPolicy(env, seed=0)
+    rng = np.random.default_rng(0)
+    visited, labels, _, _, _ = imitation._mixture_episode(
+        env, expert, model, 0.5, 0, rng, None, frozenset({3, 4, 5, 6})
+    )
+    assert len(visited) == 25
+    fresh = srl_gym.ExpertPolicy(env, seed=0)
+    expected = []
+    for o in visited:
+        fresh.reset()
+        expected.append(fresh.predict(o)[0])
+    env.close()
+    np.testing.assert_array_equal(np.stack(labels), np.stack(expected))
+    with pytest.raises(ValueError, match="memoryless_stages must be stages"):
+        imitation.dagger(ENV, rounds=1, memoryless_stages=[9])

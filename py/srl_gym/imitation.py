@@ -39,6 +39,18 @@ all of it. Round 0 uses ``beta_0`` (1 with the default schedule ``beta_i = 0.5 *
 data; while there is no learner yet, i.e. without an initial dataset or model, the expert acts). Episode
 ``k`` overall is ``env.reset(seed=seed + k)`` with a fresh ``ExpertPolicy(env, seed=seed + k)``, as in
 :func:`srl_gym.datasets.collect`.
+
+*Memoryless labels* (``memoryless_stages``): the expert carries state from step to step (its own chain of
+IK solutions, its orientation schedule, its plans), so on a state the learner reached its label can
+depend on a history the observation does not hold. Measured on the learner's own Trace-v0 trajectories:
+the translation channels agree between a persistent expert and one reset before every label, but the
+rotation and swivel channels differ by 0.6–0.9 RMS (saturated: the persistent expert pulls back to its own
+posture), which no function of the observation can fit. In the listed stages the labelling expert is
+reset before each label, which makes the label a function of the observation alone (the expert traces
+as well so: 5/5 episodes, 3–5 mm); stages that follow a plan (approach, secure) keep its memory.
+
+*Gradient steps*: ``batches_per_round`` is a floor; with ``epochs_per_round`` each round trains at least
+that many passes over the whole aggregate, so the fit keeps up with the growing data.
 """
 
 from __future__ import annotations
@@ -53,6 +65,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 from stable_baselines3 import PPO
+from stable_baselines3.common.preprocessing import preprocess_obs
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 from srl_gym.evaluate import CONTROL_MODE_ATTRIBUTE
@@ -75,8 +88,105 @@ RELATIVE_FIELDS = tuple(
     for point in (f"goal/{arm}", "avatar/hand_pos/right", "avatar/hand_pos/left", "tube/pos")
 )
 
-#: Feature sets of :func:`make_model`: the observation alone, or with the relative features appended.
-FEATURES = ("raw", "relative")
+#: Feature sets of :func:`make_model`: the observation alone, with the relative features appended, or with
+#: those and the kinematic ones (:func:`kinematic_chain`).
+FEATURES = ("raw", "relative", "kinematic")
+
+
+#: Rz(θ) = fixed + cos θ · cos-part + sin θ · sin-part, as (4, 4) homogeneous matrices.
+_RZ_PARTS = torch.tensor(
+    [
+        [[0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]],
+        [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]],
+        [[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]],
+    ],
+    dtype=torch.float64,
+)
+
+
+def kinematic_chain(layout: dict[str, tuple[int, int]]) -> dict[str, Any]:
+    """The constants of the ``"kinematic"`` features: the Gen3's fixed joint origins (each joint turns
+    about its child frame's z) and tool transform, read off ``srl_gym.Gen3`` and checked against its
+    forward kinematics, and per arm the observation offsets of ``q_sincos``, ``q_limited``,
+    ``tool_rot6``, ``joint_target`` and its sub-goal.
+
+    The features (:func:`with_kinematic`), per arm: the TCP of the observed joint targets minus the
+    measured TCP (the PID's lag, which the ``ee_delta`` action is relative to: docs/action.md), and the
+    sub-goal minus that TCP. Measured on a DAgger learner's Trace-v0 states, the lag (median 2 mm, p90
+    5 mm, as large as the expert's 1–2 mm steps) takes the residual of a linear fit of the expert's
+    translation label from 1.7–2.4 mm to 0.6–1.9 mm; the raw observation would leave the network to
+    learn 7-joint forward kinematics at millimetre precision.
+    """
+    from srl_gym import _core
+
+    gen3 = _core.Gen3()
+    links = gen3.link_poses(np.zeros(7))
+    joints = [np.linalg.inv(links[i]) @ links[i + 1] for i in range(7)]
+    tool = np.linalg.inv(links[7]) @ gen3.forward_kinematics(np.zeros(7))
+    chain = {"joints": np.stack(joints).tolist(), "tool": tool.tolist()}
+    q = np.random.default_rng(0).uniform(-2.0, 2.0, (4, 7))
+    got = _forward_kinematics(torch.as_tensor(q), {k: torch.as_tensor(v) for k, v in chain.items()}).numpy()
+    want = np.stack([gen3.forward_kinematics(x) for x in q])
+    if not np.allclose(got, want, atol=1e-9):
+        raise RuntimeError("the Gen3 chain read off link_poses does not reproduce forward_kinematics")
+    fields = ("q_sincos", "q_limited", "tool_pos", "tool_rot6", "joint_target")
+    chain["arms"] = [
+        [layout[f"{arm}/{f}"][0] for f in fields] + [layout[f"goal/{arm}"][0]]
+        for arm in ("main", "secondary")
+    ]
+    return chain
+
+
+def _forward_kinematics(q: torch.Tensor, chain: dict[str, Any]) -> torch.Tensor:
+    """(batch, 4, 4) base-frame TCP poses of float64 joint angles ``q`` (batch, 7): the product
+    ``O_1 Rz(q_1) … O_7 Rz(q_7) · tool``, taken pairwise (few tensor operations: it runs every step)."""
+    joints = torch.as_tensor(chain["joints"], dtype=torch.float64)
+    tool = torch.as_tensor(chain["tool"], dtype=torch.float64)
+    fixed, cos, sin = _RZ_PARTS
+    rz = fixed + torch.cos(q)[..., None, None] * cos + torch.sin(q)[..., None, None] * sin
+    # factors O_j Rz(q_j), the last one with the tool: 8 → pairwise products down to one
+    factors = joints @ rz
+    factors = torch.cat([factors, tool.expand(len(q), 1, 4, 4)], 1)
+    while factors.shape[1] > 1:
+        factors = factors[:, 0::2] @ factors[:, 1::2]
+    return factors[:, 0]
+
+
+def _kinematic_index(arms: Sequence[Sequence[int]]) -> dict[str, torch.Tensor]:
+    """Gather indices (arms stacked) of the observation entries :func:`with_kinematic` reads."""
+    rows: dict[str, list[list[int]]] = {
+        k: [] for k in ("sin", "cos", "limited", "target", "tool", "rot6", "goal")
+    }
+    for sincos, limited, tool_pos, rot6, target, goal in arms:
+        rows["sin"].append(list(range(sincos, sincos + 8, 2)))
+        rows["cos"].append(list(range(sincos + 1, sincos + 8, 2)))
+        rows["limited"].append(list(range(limited, limited + 3)))
+        rows["target"].append(list(range(target, target + 7)))
+        rows["tool"].append(list(range(tool_pos, tool_pos + 3)))
+        rows["rot6"].append(list(range(rot6, rot6 + 6)))
+        rows["goal"].append(list(range(goal, goal + 3)))
+    return {k: torch.tensor(v) for k, v in rows.items()}
+
+
+def with_kinematic(observations: torch.Tensor, chain: dict[str, Any]) -> torch.Tensor:
+    """The 12 kinematic features of :func:`kinematic_chain` (per arm: TCP(joint targets) − TCP, sub-goal
+    − TCP(joint targets)), computed in float64, returned in the observations' dtype."""
+    index = chain.get("index") or _kinematic_index(chain["arms"])
+    obs = observations.double()
+    n, arms = len(obs), len(index["sin"])
+    q = torch.empty(arms, n, 7, dtype=torch.float64)
+    q[..., 0::2] = torch.atan2(obs[:, index["sin"]], obs[:, index["cos"]]).transpose(0, 1)  # J1 J3 J5 J7
+    q[..., 1::2] = obs[:, index["limited"]].transpose(0, 1)
+    both = torch.cat([q, obs[:, index["target"]].transpose(0, 1)])  # measured, then commanded, per arm
+    poses = _forward_kinematics(both.reshape(-1, 7), chain).view(2, arms, n, 4, 4)
+    measured, commanded = poses[0], poses[1]
+    rot6 = obs[:, index["rot6"]].transpose(0, 1)
+    x, y = rot6[..., :3], rot6[..., 3:]
+    world_tool = torch.stack([x, y, torch.linalg.cross(x, y)], -1)
+    world_from_base = world_tool @ measured[..., :3, :3].transpose(-1, -2)
+    lag = (world_from_base @ (commanded[..., :3, 3] - measured[..., :3, 3]).unsqueeze(-1)).squeeze(-1)
+    goal = (obs[:, index["goal"]] - obs[:, index["tool"]]).transpose(0, 1) - lag
+    return torch.cat([lag, goal], -1).transpose(0, 1).reshape(n, 6 * arms).to(observations.dtype)
 
 
 def relative_indices(layout: dict[str, tuple[int, int]]) -> list[list[int]]:
@@ -114,6 +224,8 @@ class NormalizingExtractor(BaseFeaturesExtractor):
         clip: bound of the normalised values.
         relative: ``[point_start, tcp_start]`` pairs of 3-vectors to subtract (models saved before the
             relative features have none and load unchanged).
+        kinematics: :func:`kinematic_chain`'s constants to append the 12 kinematic features after the
+            relative ones (``None``: none; older models load unchanged).
     """
 
     def __init__(
@@ -123,12 +235,13 @@ class NormalizingExtractor(BaseFeaturesExtractor):
         std: Sequence[float] | None = None,
         clip: float = 10.0,
         relative: Sequence[Sequence[int]] = (),
+        kinematics: dict[str, Any] | None = None,
     ) -> None:
         obs_dim = int(np.prod(observation_space.shape))
         pairs = torch.as_tensor(np.asarray(relative, np.int64).reshape(-1, 2))
         if len(pairs) and (int(pairs.min()) < 0 or int(pairs.max()) + 3 > obs_dim):
             raise ValueError(f"relative pairs must index 3-vectors inside {obs_dim} entries, got {relative}")
-        dim = obs_dim + 3 * len(pairs)
+        dim = obs_dim + 3 * len(pairs) + (12 if kinematics else 0)
         super().__init__(observation_space, dim)
         m = torch.zeros(dim) if mean is None else torch.as_tensor(np.asarray(mean, np.float32))
         s = torch.ones(dim) if std is None else torch.as_tensor(np.asarray(std, np.float32))
@@ -140,10 +253,23 @@ class NormalizingExtractor(BaseFeaturesExtractor):
         self.register_buffer("mean", m)
         self.register_buffer("std", s.clamp_min(MIN_STD))
         self.clip = float(clip)
+        # the chain as tensors once (not in the state dict: it comes from the saved kwargs)
+        self.kinematics = (
+            None
+            if not kinematics
+            else {
+                "joints": torch.as_tensor(np.asarray(kinematics["joints"], np.float64)),
+                "tool": torch.as_tensor(np.asarray(kinematics["tool"], np.float64)),
+                "arms": [list(map(int, arm)) for arm in kinematics["arms"]],
+                "index": _kinematic_index(kinematics["arms"]),
+            }
+        )
 
     def forward(self, observations: torch.Tensor) -> torch.Tensor:
         """Normalised features."""
         x = with_relative(observations.flatten(1), self.pairs)
+        if self.kinematics:
+            x = torch.cat([x, with_kinematic(observations.flatten(1), self.kinematics)], 1)
         return ((x - self.mean) / self.std).clamp(-self.clip, self.clip)
 
 
@@ -163,18 +289,24 @@ def make_model(
     **ppo_kwargs: Any,
 ) -> PPO:
     """A fresh PPO model for ``gymnasium.make(env_id, control_mode=...)`` whose features extractor appends
-    the relative features (``features="relative"``, :data:`RELATIVE_FIELDS`; ``"raw"``: none) and
-    normalises with the mean and std of ``observations``' features; ``ppo_kwargs`` go to ``PPO``."""
+    the relative features (``features="relative"``, :data:`RELATIVE_FIELDS`; ``"raw"``: none;
+    ``"kinematic"``: those and :func:`kinematic_chain`'s) and normalises with the mean and std of
+    ``observations``' features; ``ppo_kwargs`` go to ``PPO``."""
     if features not in FEATURES:
         raise ValueError(f"features must be one of {FEATURES}, got {features!r}")
     env = gym.make(env_id, control_mode=control_mode)
-    relative = relative_indices(env.unwrapped.observation_layout) if features == "relative" else []
-    x = with_relative(torch.as_tensor(np.asarray(observations, np.float32)), torch.as_tensor(relative))
+    layout = env.unwrapped.observation_layout
+    relative = relative_indices(layout) if features != "raw" else []
+    kinematics = kinematic_chain(layout) if features == "kinematic" else None
+    raw = torch.as_tensor(np.asarray(observations, np.float32))
+    x = with_relative(raw, torch.as_tensor(relative))
+    if kinematics:
+        x = torch.cat([x, with_kinematic(raw, kinematics)], 1)
     feats = x.double().numpy()
     policy_kwargs = dict(
         features_extractor_class=NormalizingExtractor,
         features_extractor_kwargs=dict(
-            mean=feats.mean(0).tolist(), std=feats.std(0).tolist(), relative=relative
+            mean=feats.mean(0).tolist(), std=feats.std(0).tolist(), relative=relative, kinematics=kinematics
         ),
         net_arch=dict(pi=list(net_arch), vf=list(net_arch)),
         log_std_init=log_std_init,
@@ -205,6 +337,13 @@ def _as_arrays(data: Any) -> tuple[np.ndarray, np.ndarray]:
     return obs, actions
 
 
+def _action_mean(policy: Any, obs: torch.Tensor) -> torch.Tensor:
+    """The Gaussian mean of an SB3 ``ActorCriticPolicy`` (what ``get_distribution`` computes, without
+    the distribution objects and the value branch)."""
+    features = policy.pi_features_extractor(preprocess_obs(obs, policy.observation_space))
+    return policy.action_net(policy.mlp_extractor.forward_actor(features))
+
+
 def behaviour_cloning(
     data: Any,
     env_id: str,
@@ -218,6 +357,7 @@ def behaviour_cloning(
     threads: int | None = 1,
     model: PPO | None = None,
     features: str = "relative",
+    final_learning_rate: float | None = None,
 ) -> tuple[PPO, list[float]]:
     """Fits a PPO policy to (observation, expert action) pairs by supervised learning.
 
@@ -235,6 +375,8 @@ def behaviour_cloning(
         threads: ``torch.set_num_threads`` (``None`` leaves it).
         model: continue training this model (its normalisation is kept) instead of making a new one.
         features: the new model's feature set (:data:`FEATURES`; see :func:`make_model`).
+        final_learning_rate: if given, the step size falls from ``learning_rate`` to this along a
+            cosine over the ``batches`` steps (settles the fit at the end of each DAgger round).
 
     Returns:
         The model and the loss of every gradient step.
@@ -256,17 +398,22 @@ def behaviour_cloning(
     obs_t, act_t = torch.as_tensor(obs), torch.as_tensor(actions)
     generator = torch.Generator().manual_seed(seed)
     optimizer = torch.optim.Adam(policy.parameters(), lr=learning_rate)
+    low = learning_rate if final_learning_rate is None else float(final_learning_rate)
     policy.set_training_mode(True)
     losses: list[float] = []
     order = torch.randperm(len(obs), generator=generator)
     cursor = 0
-    for _ in range(batches):
+    for step in range(batches):
+        if low != learning_rate:
+            cosine = 0.5 * (1.0 + np.cos(np.pi * step / max(batches - 1, 1)))
+            for group in optimizer.param_groups:
+                group["lr"] = low + (learning_rate - low) * cosine
         if cursor >= len(order):
             order, cursor = torch.randperm(len(obs), generator=generator), 0
         idx = order[cursor : cursor + batch_size]
         cursor += batch_size
         if loss == "mse":
-            mean = policy.get_distribution(obs_t[idx]).distribution.mean
+            mean = _action_mean(policy, obs_t[idx])
             value = ((mean - act_t[idx]) ** 2).mean()
         else:
             _, log_prob, _ = policy.evaluate_actions(obs_t[idx], act_t[idx])
@@ -316,11 +463,15 @@ def _mixture_episode(
     seed: int,
     rng: np.random.Generator,
     options: dict[str, Any] | None = None,
+    memoryless_stages: frozenset[int] = frozenset(),
 ) -> tuple[list[np.ndarray], list[np.ndarray], int, float, bool]:
-    """One episode of the beta-mixture; (visited obs, expert labels, expert steps, return, success)."""
-    obs, _ = env.reset(seed=seed, options=options)
-    visited, labels, expert_steps, ret, done, info = [], [], 0, 0.0, False, {}
+    """One episode of the beta-mixture; (visited obs, expert labels, expert steps, return, success).
+    In ``memoryless_stages`` the expert is reset before each label (a function of the observation)."""
+    obs, info = env.reset(seed=seed, options=options)
+    visited, labels, expert_steps, ret, done = [], [], 0, 0.0, False
     while not done:
+        if int(info["stage"]) in memoryless_stages:
+            expert.reset()
         label = expert.predict(obs)[0]  # stepped on every visited observation: exact online labels
         visited.append(np.asarray(obs, np.float32))
         labels.append(np.asarray(label, np.float32))
@@ -348,6 +499,8 @@ def dagger(
     model: PPO | None = None,
     on_round: Callable[[dict[str, Any], PPO], bool | None] | None = None,
     reset_options: dict[str, Any] | None = None,
+    memoryless_stages: Sequence[int] = (),
+    epochs_per_round: float = 0.0,
     **bc_kwargs: Any,
 ) -> DaggerResult:
     """Exact DAgger with the expert labelling every visited observation online.
@@ -371,14 +524,28 @@ def dagger(
             ``False`` ends the run after that round (a wall-clock budget).
         reset_options: ``env.reset(options=...)`` of every episode, e.g. ``{"stage": 3}`` to start each
             one at a later stage (a curriculum).
+        memoryless_stages: stages (1…8, ``info["stage"]``) in which the expert is reset before each
+            label, so that the label depends on the observation alone (module doc, *memoryless labels*).
+        epochs_per_round: each round trains at least this many passes over the aggregate
+            (``ceil(epochs × size / batch_size)`` steps when more than ``batches_per_round``).
         bc_kwargs: further :func:`behaviour_cloning` arguments (loss, batch_size, learning_rate, net_arch,
-            features).
+            features, final_learning_rate).
     """
     from srl_gym.expert import ExpertPolicy
 
     if rounds < 1 or episodes_per_round < 1:
         raise ValueError(f"rounds and episodes_per_round must be >= 1, got {rounds} and {episodes_per_round}")
     betas = _beta_schedule(beta, rounds)
+    if epochs_per_round < 0:
+        raise ValueError(f"epochs_per_round must be >= 0, got {epochs_per_round}")
+    stages = frozenset(int(k) for k in memoryless_stages)
+    if not stages <= frozenset(range(1, 9)):
+        raise ValueError(f"memoryless_stages must be stages 1..8, got {sorted(stages)}")
+    batch_size = int(bc_kwargs.get("batch_size", 256))
+
+    def steps_for(size: int) -> int:
+        return max(batches_per_round, int(np.ceil(epochs_per_round * size / batch_size)))
+
     _set_threads(threads)
     rng = np.random.default_rng(seed)
     obs_parts, label_parts = [], []
@@ -390,7 +557,7 @@ def dagger(
             (o, a),
             env_id,
             control_mode,
-            batches=batches_per_round,
+            batches=steps_for(len(o)),
             seed=seed,
             threads=None,
             model=model,
@@ -411,7 +578,7 @@ def dagger(
                     ep_expert = expert
                     ep_expert.reset()
                 visited, labels, n_expert, ret, success = _mixture_episode(
-                    env, ep_expert, model, b, ep_seed, rng, reset_options
+                    env, ep_expert, model, b, ep_seed, rng, reset_options, stages
                 )
                 obs_parts.append(np.stack(visited))
                 label_parts.append(np.stack(labels))
@@ -425,7 +592,7 @@ def dagger(
                 (all_obs, all_labels),
                 env_id,
                 control_mode,
-                batches=batches_per_round,
+                batches=steps_for(len(all_obs)),
                 seed=seed + i,
                 threads=None,
                 model=model,
@@ -439,6 +606,7 @@ def dagger(
                     "steps": steps,
                     "expert_steps": expert_steps,
                     "dataset_size": len(all_obs),
+                    "batches": len(losses),
                     "success_rate": float(np.mean(successes)),
                     "mean_return": float(np.mean(returns)),
                     "loss": float(np.mean(losses[-min(len(losses), 100) :])),

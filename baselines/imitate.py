@@ -8,7 +8,9 @@ The config (JSON) holds ``env``, ``control_mode``, ``algo`` (``"bc"``: one round
 ``episodes_per_round`` (BC: the number of expert episodes), ``batches_per_round``, optional
 ``epochs_per_round`` (at least that many passes over the aggregate per round), ``memoryless_stages``
 (stages whose labels come from an expert reset before each label: :func:`srl_gym.imitation.dagger`),
-``initial_stage`` (every episode starts at that stage, ``reset(options={"stage": k})``), and the
+``initial_stage`` (every episode, validation included, starts at that stage,
+``reset(options={"stage": k})``), ``training_stages`` (training episode ``k`` starts at stage
+``training_stages[k % len]``: a curriculum; validation keeps ``initial_stage``), and the
 :func:`srl_gym.imitation.behaviour_cloning` keywords under ``"bc"`` (``net_arch``, ``batch_size``,
 ``learning_rate``, ``final_learning_rate``, ``loss``, ``features``). Training episodes use seeds
 ``seed, seed + 1, …``.
@@ -93,6 +95,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     env_id, mode = cfg["env"], cfg.get("control_mode", "joint_delta")
     options = {"stage": int(cfg["initial_stage"])} if "initial_stage" in cfg else None
+    training_options: Any = options
+    if "training_stages" in cfg:
+        training_options = [{"stage": int(k)} for k in cfg["training_stages"]]
     algo = cfg.get("algo", "dagger")
     rounds = 1 if algo == "bc" else int(cfg["rounds"])
     beta: Any = [1.0] if algo == "bc" else float(cfg.get("beta", 0.5))
@@ -149,7 +154,7 @@ def main(argv: list[str] | None = None) -> int:
         seed=a.seed,
         threads=1,
         on_round=on_round,
-        reset_options=options,
+        reset_options=training_options,
         memoryless_stages=cfg.get("memoryless_stages", ()),
         epochs_per_round=float(cfg.get("epochs_per_round", 0.0)),
         **cfg.get("bc", {}),

@@ -173,7 +173,7 @@ def test_dagger_on_round_can_stop_and_reset_options_pick_the_stage():
         batches_per_round=2,
         seed=3,
         on_round=on_round,
-        reset_options={"stage": 7},
+        reset_options=[{"stage": 7}],  # a list: episode k uses entry k % len
         epochs_per_round=0.5,
         **SMALL,
     )
@@ -239,3 +239,5 @@ def test_memoryless_stages_label_with_an_expert_reset_before_each_label():
     np.testing.assert_array_equal(np.stack(labels), np.stack(expected))
     with pytest.raises(ValueError, match="memoryless_stages must be stages"):
         imitation.dagger(ENV, rounds=1, memoryless_stages=[9])
+    with pytest.raises(ValueError, match="reset_options must not be an empty list"):
+        imitation.dagger(ENV, rounds=1, reset_options=[])

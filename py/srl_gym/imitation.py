@@ -498,7 +498,7 @@ def dagger(
     threads: int | None = 1,
     model: PPO | None = None,
     on_round: Callable[[dict[str, Any], PPO], bool | None] | None = None,
-    reset_options: dict[str, Any] | None = None,
+    reset_options: dict[str, Any] | Sequence[dict[str, Any] | None] | None = None,
     memoryless_stages: Sequence[int] = (),
     epochs_per_round: float = 0.0,
     **bc_kwargs: Any,
@@ -523,7 +523,8 @@ def dagger(
             evaluate or checkpoint the learner; keys it adds to the record are kept); returning
             ``False`` ends the run after that round (a wall-clock budget).
         reset_options: ``env.reset(options=...)`` of every episode, e.g. ``{"stage": 3}`` to start each
-            one at a later stage (a curriculum).
+            one at a later stage, or a list whose entry ``k % len`` episode ``k`` uses (a curriculum
+            that mixes stage starts, so that late stages get labels before the learner reaches them).
         memoryless_stages: stages (1…8, ``info["stage"]``) in which the expert is reset before each
             label, so that the label depends on the observation alone (module doc, *memoryless labels*).
         epochs_per_round: each round trains at least this many passes over the aggregate
@@ -542,6 +543,9 @@ def dagger(
     if not stages <= frozenset(range(1, 9)):
         raise ValueError(f"memoryless_stages must be stages 1..8, got {sorted(stages)}")
     batch_size = int(bc_kwargs.get("batch_size", 256))
+    options = list(reset_options) if isinstance(reset_options, (list, tuple)) else [reset_options]
+    if not options:
+        raise ValueError("reset_options must not be an empty list")
 
     def steps_for(size: int) -> int:
         return max(batches_per_round, int(np.ceil(epochs_per_round * size / batch_size)))
@@ -578,7 +582,7 @@ def dagger(
                     ep_expert = expert
                     ep_expert.reset()
                 visited, labels, n_expert, ret, success = _mixture_episode(
-                    env, ep_expert, model, b, ep_seed, rng, reset_options, stages
+                    env, ep_expert, model, b, ep_seed, rng, options[(episode - 1) % len(options)], stages
                 )
                 obs_parts.append(np.stack(visited))
                 label_parts.append(np.stack(labels))

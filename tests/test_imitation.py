@@ -120,6 +120,11 @@ def test_bc_nll_on_arrays_and_bad_arguments(dataset):
         imitation.behaviour_cloning((obs, actions), ENV, loss="l1", batches=1)
     with pytest.raises(ValueError, match="need"):
         imitation.behaviour_cloning((obs, actions[:-1]), ENV, batches=1)
+    with pytest.raises(ValueError, match="channel_weights must be 16 values"):
+        imitation.behaviour_cloning((obs, actions), ENV, batches=1, channel_weights=[1.0] * 15)
+    # weight 0 on every channel: nothing to fit, the loss is exactly 0
+    _, zero = imitation.behaviour_cloning((obs, actions), ENV, batches=3, channel_weights=[0.0] * 16, **SMALL)
+    assert zero == [0.0, 0.0, 0.0]
     with pytest.raises(ValueError, match="beta must be in"):
         imitation.dagger(ENV, beta=[1.5], rounds=1)
 

@@ -358,6 +358,7 @@ def behaviour_cloning(
     model: PPO | None = None,
     features: str = "relative",
     final_learning_rate: float | None = None,
+    channel_weights: Sequence[float] | None = None,
 ) -> tuple[PPO, list[float]]:
     """Fits a PPO policy to (observation, expert action) pairs by supervised learning.
 
@@ -377,6 +378,8 @@ def behaviour_cloning(
         features: the new model's feature set (:data:`FEATURES`; see :func:`make_model`).
         final_learning_rate: if given, the step size falls from ``learning_rate`` to this along a
             cosine over the ``batches`` steps (settles the fit at the end of each DAgger round).
+        channel_weights: ``"mse"`` only: one weight per action channel (default all 1), e.g. to stress
+            the orientation channels, whose small errors turn into posture drift.
 
     Returns:
         The model and the loss of every gradient step.
@@ -396,6 +399,13 @@ def behaviour_cloning(
             f"{policy.observation_space.shape} / {policy.action_space.shape}"
         )
     obs_t, act_t = torch.as_tensor(obs), torch.as_tensor(actions)
+    weights = torch.ones(actions.shape[1])
+    if channel_weights is not None:
+        weights = torch.as_tensor(np.asarray(channel_weights, np.float32))
+        if weights.shape != (actions.shape[1],) or bool((weights < 0).any()):
+            raise ValueError(
+                f"channel_weights must be {actions.shape[1]} values >= 0, got {list(channel_weights)}"
+            )
     generator = torch.Generator().manual_seed(seed)
     optimizer = torch.optim.Adam(policy.parameters(), lr=learning_rate)
     low = learning_rate if final_learning_rate is None else float(final_learning_rate)
@@ -414,7 +424,7 @@ def behaviour_cloning(
         cursor += batch_size
         if loss == "mse":
             mean = _action_mean(policy, obs_t[idx])
-            value = ((mean - act_t[idx]) ** 2).mean()
+            value = (weights * (mean - act_t[idx]) ** 2).mean()
         else:
             _, log_prob, _ = policy.evaluate_actions(obs_t[idx], act_t[idx])
             value = -log_prob.mean()

@@ -6,9 +6,14 @@
 The config (JSON) holds ``env``, ``control_mode``, ``algo`` (``"bc"``: one round of pure expert data,
 ``beta`` 1; ``"dagger"``: ``rounds`` rounds with the expert acting with probability ``beta ** round``),
 ``episodes_per_round`` (BC: the number of expert episodes), ``batches_per_round``, optional
-``initial_stage`` (every episode starts at that stage, ``reset(options={"stage": k})``), and the
+``epochs_per_round`` (at least that many passes over the aggregate per round), ``memoryless_stages``
+(stages whose labels come from an expert reset before each label: :func:`srl_gym.imitation.dagger`),
+``initial_stage`` (every episode, validation included, starts at that stage,
+``reset(options={"stage": k})``), ``training_stages`` (training episode ``k`` starts at stage
+``training_stages[k % len]``: a curriculum; validation keeps ``initial_stage``), and the
 :func:`srl_gym.imitation.behaviour_cloning` keywords under ``"bc"`` (``net_arch``, ``batch_size``,
-``learning_rate``, ``loss``, ``features``). Training episodes use seeds ``seed, seed + 1, …``.
+``learning_rate``, ``final_learning_rate``, ``loss``, ``features``). Training episodes use seeds
+``seed, seed + 1, …``.
 
 After every round the learner alone (deterministic) is run on ``val_episodes`` validation seeds
 ``val_seed …`` (5000 by default: disjoint from the training seeds and from the evaluation seeds ≥ 10000);
@@ -90,6 +95,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     env_id, mode = cfg["env"], cfg.get("control_mode", "joint_delta")
     options = {"stage": int(cfg["initial_stage"])} if "initial_stage" in cfg else None
+    training_options: Any = options
+    if "training_stages" in cfg:
+        training_options = [{"stage": int(k)} for k in cfg["training_stages"]]
     algo = cfg.get("algo", "dagger")
     rounds = 1 if algo == "bc" else int(cfg["rounds"])
     beta: Any = [1.0] if algo == "bc" else float(cfg.get("beta", 0.5))
@@ -129,6 +137,7 @@ def main(argv: list[str] | None = None) -> int:
                 "val_max_tracking_error_yz_m": err,
                 "val_furthest_stage_median": record["val_furthest_stage_median"],
                 "loss": record["loss"],
+                "batches": record["batches"],
             }
         )
         print(json.dumps(rows[-1] | {"val_failures": record["val_failures"]}), flush=True)
@@ -145,7 +154,9 @@ def main(argv: list[str] | None = None) -> int:
         seed=a.seed,
         threads=1,
         on_round=on_round,
-        reset_options=options,
+        reset_options=training_options,
+        memoryless_stages=cfg.get("memoryless_stages", ()),
+        epochs_per_round=float(cfg.get("epochs_per_round", 0.0)),
         **cfg.get("bc", {}),
     )
     wall = time.perf_counter() - t0

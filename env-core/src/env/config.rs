@@ -9,6 +9,7 @@ use crate::scene::grasp::GraspModel;
 use crate::scene::tube::TubeModel;
 use crate::task::TaskVariant;
 
+use super::compliance::{expand_compliance, Compliance};
 use super::perturbation::{expand_preset, Perturbation};
 
 /// How the 16 action channels drive the arms.
@@ -172,6 +173,9 @@ pub struct EnvConfig {
     /// Sensor noise, delays, disturbances and model mismatch (docs/perturbations.md); none by default.
     #[serde(default)]
     pub perturbation: Perturbation,
+    /// Admittance control of the carrying grippers (docs/compliance.md); off by default.
+    #[serde(default)]
+    pub compliance: Compliance,
 }
 
 /// Default of [`EnvConfig::max_ee_delta`] (measured on the expert,
@@ -213,6 +217,7 @@ impl EnvConfig {
             max_ee_delta: DEFAULT_MAX_EE_DELTA,
             max_ee_swivel: DEFAULT_MAX_EE_SWIVEL,
             perturbation: Perturbation::NONE,
+            compliance: Compliance::NONE,
         }
     }
 
@@ -347,6 +352,7 @@ impl EnvConfig {
             allowed: "positive sizes and mass".into(),
         })?;
         self.perturbation.validate()?;
+        self.compliance.validate()?;
         Ok(())
     }
 }
@@ -398,6 +404,7 @@ impl EnvConfig {
                 allowed: "a JSON object".into(),
             })?;
         expand_preset(&mut over)?;
+        expand_compliance(&mut over)?;
         let mut base = serde_json::to_value(Self::for_task(task)).expect("config serialises");
         merge("", &mut base, &over)?;
         let config: Self = serde_json::from_value(base).map_err(|e| Error::InvalidOption {

@@ -21,6 +21,7 @@
 
 pub mod action;
 pub mod batch;
+pub mod compliance;
 pub mod config;
 mod data;
 pub mod draw;
@@ -39,6 +40,7 @@ mod tracing;
 pub mod world;
 
 pub use action::{wrap_angle, ACTION_SIZE};
+pub use compliance::{Compliance, ComplianceArms, ComplianceState};
 pub use config::{ControlMode, EnvConfig, Randomization, RewardWeights};
 pub use data::SceneData;
 pub use failure::Failure;
@@ -266,6 +268,7 @@ impl Env {
             ));
         }
         world::check_state(&state).map_err(Error::InvalidState)?;
+        compliance::check_restored(&self.config.compliance, &state)?;
         perturbation::restore(&mut self.world, &self.config, &state, self.layout.size)?;
         self.physics = perturbation::mismatch::physics_config(&self.config, &state);
         self.world.refresh_kinematics(&state);

@@ -18,6 +18,7 @@ use crate::scene::tube::TubeState;
 use crate::task::poses::{grasp_candidates, grasp_orientation, tracing_orientation};
 use crate::task::Stage;
 
+use super::compliance::ComplianceState;
 use super::config::EnvConfig;
 use super::script::{
     arm_of, draw_episode, key, key_at_stage_start, left_exchange_reach, tube_centre_for, with_arm,
@@ -210,6 +211,7 @@ pub(crate) fn initial_state(
         lifted: stage >= Stage::Raise,
         ee_goal: None,
         perturbation: None,
+        compliance: ComplianceState::start(&config.compliance),
     };
     // The tube and the hands holding it.
     let right = state.avatar.hand(Side::Right);

@@ -13,6 +13,7 @@ use crate::scene::grasp::Grasps;
 use crate::scene::tube::TubeState;
 use crate::task::Stage;
 
+use super::compliance::ComplianceState;
 use super::failure::Failure;
 use super::perturbation::PerturbationState;
 use super::script::{EpisodeParams, ScriptState};
@@ -167,6 +168,9 @@ pub struct SimState {
     /// written before perturbations existed load unchanged).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub perturbation: Option<PerturbationState>,
+    /// The grippers' admittance state (`None` without compliance; then absent from the JSON).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compliance: Option<ComplianceState>,
 }
 
 /// One arm's task-space goal of an env step in `ee_delta` mode (arm base frame): within the step the

@@ -16,6 +16,7 @@ use crate::scene::collision_world::{
 use crate::scene::grasp::{grasp_force, update_grasp, Holder};
 use crate::scene::tube::{floor_contact, step_tube, TubeLoad};
 
+use super::compliance;
 use super::config::{ControlMode, EnvConfig};
 use super::data::SceneData;
 use super::model::SceneModel;
@@ -250,9 +251,10 @@ fn step_one_arm(
     let (model, data) = (&world.model, &mut world.data);
     let arm_data = &mut data.arms[arm];
     arm_data.clear_external();
-    let mut tau = arm_control_torque(model, arm_data, state, config, arm, &base);
+    let world_from_base = &data.world_from_base[arm];
+    let mut tau = arm_control_torque(model, arm_data, world_from_base, state, config, arm, &base);
     mismatch::add_joint_friction(state, arm, &mut tau);
-    apply_grasp_reaction(arm_data, &data.world_from_base[arm], force_on_tube);
+    apply_grasp_reaction(arm_data, world_from_base, force_on_tube);
     let params = &model.step_params;
     step_arm(
         &model.arm,
@@ -267,9 +269,11 @@ fn step_one_arm(
 
 /// The arm's control torque: the direct command in torque mode; else the cascade PID on the ramped
 /// joint target, with the ramp's rate as velocity feed-forward and (optionally) the gravity torque.
+/// With compliance the target (and rate) first yields to the grasp force ([`compliance`]).
 fn arm_control_torque(
     model: &SceneModel,
     arm_data: &mut ArmData,
+    world_from_base: &nalgebra::Isometry3<f64>,
     state: &mut SimState,
     config: &EnvConfig,
     arm: usize,
@@ -288,6 +292,16 @@ fn arm_control_torque(
         (ControlMode::EeDelta, Some(goals)) => ee_target(model, state, config, arm, &goals[arm]),
         _ => ramped_target(state, config, arm),
     };
+    let (mut target, mut rate) = (target, rate);
+    compliance::yield_target(
+        &model.arm,
+        world_from_base,
+        config,
+        state,
+        arm,
+        &mut target,
+        &mut rate,
+    );
     let measured = timing::measured_joints(state, &config.perturbation, arm);
     let mut tau = [0.0; NQ];
     // The simulator's own fixed-size, finite buffers: no entry checks each physics step.

@@ -293,9 +293,11 @@ fn arm_control_torque(
         _ => ramped_target(state, config, arm),
     };
     let (mut target, mut rate) = (target, rate);
+    let tool = world_from_base * Point3::from(arm_data.base_from_tool.translation.vector);
     compliance::yield_target(
         &model.arm,
         world_from_base,
+        &tool,
         config,
         state,
         arm,

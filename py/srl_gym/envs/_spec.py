@@ -169,6 +169,9 @@ ARGUMENTS = """
                                              (``"none"``, ``"mild"``, ``"harsh"``) or a dict of fields
                                              over one (``{"preset": "mild", "mocap_latency_steps": 2}``),
                                              drawn from the reset seed (docs/perturbations.md)
+    ``compliance``          ``"none"``       admittance control of the carrying grippers in stages 3-6:
+                                             ``"none"``, ``"admittance"`` or a dict of fields over it
+                                             (``{"stiffness": 300.0}``; docs/compliance.md)
     ``render_mode``         None             ``"rgb_array"`` or ``"human"`` (Matplotlib window: the
                                              ``human`` extra, ``pip install "srl-gym[human]"``)
     ``width``, ``height``   480, 480         frame size (px)

@@ -40,6 +40,7 @@ CONFIG_KWARGS = (
     "max_ee_delta",
     "max_ee_swivel",
     "perturbation",
+    "compliance",
 )
 #: Values of ``control_mode`` (the core's).
 CONTROL_MODES: tuple[str, ...] = _core.CONTROL_MODES
@@ -111,6 +112,11 @@ def config_overrides(**kwargs: Any) -> dict[str, Any]:
         if key == "perturbation" and not isinstance(value, str | dict):
             raise ValueError(
                 "perturbation must be a preset name ('none', 'mild', 'harsh') or a dict of fields, "
+                f"got {type(value).__name__}"
+            )
+        if key == "compliance" and not isinstance(value, str | dict):
+            raise ValueError(
+                "compliance must be a preset name ('none', 'admittance') or a dict of fields, "
                 f"got {type(value).__name__}"
             )
         out[_RENAMED.get(key, key)] = dict(value) if isinstance(value, dict) else value
@@ -264,6 +270,7 @@ class SrlEnv(gym.Env[np.ndarray, np.ndarray]):
         max_ee_delta: tuple[float, float] | None = None,
         max_ee_swivel: float | None = None,
         perturbation: str | dict[str, Any] | None = None,
+        compliance: str | dict[str, Any] | None = None,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -287,6 +294,7 @@ class SrlEnv(gym.Env[np.ndarray, np.ndarray]):
             max_ee_delta=max_ee_delta,
             max_ee_swivel=max_ee_swivel,
             perturbation=perturbation,
+            compliance=compliance,
         )
         overrides["max_episode_steps"] = NO_LIMIT
         self._overrides_json = json.dumps(overrides)

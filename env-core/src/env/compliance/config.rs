@@ -55,8 +55,15 @@ pub struct Compliance {
     pub bias_time: f64,
     /// Largest offset of the tool centre point from its target (m).
     pub max_offset: f64,
+    /// Tracing guard of the main gripper (m; 0: none): its offset bound shrinks linearly from
+    /// `max_offset` to zero as its y–z tracing error grows from 0 to this, so that yielding never
+    /// carries it out of `tracing_tolerance`.
+    pub tracing_guard: f64,
     /// Which gripper(s) yield.
     pub arms: ComplianceArms,
+    /// Along which world axes `[x, y, z]` they yield (the force's other components are ignored). The
+    /// tracing error is measured in y–z, so yielding along x alone never costs tracing accuracy.
+    pub axes: [bool; 3],
     /// First and last stage number (within 3..=6, the carrying stages) in which they yield.
     pub stages: [usize; 2],
 }
@@ -82,9 +89,11 @@ impl Compliance {
         stiffness: 400.0,
         dead_band: 1.0,
         force_filter_time: 0.005,
-        bias_time: 0.5,
-        max_offset: 0.03,
+        bias_time: 0.2,
+        max_offset: 0.02,
+        tracing_guard: 0.04,
         arms: ComplianceArms::Main,
+        axes: [true; 3],
         stages: CARRYING,
     };
 
@@ -127,7 +136,7 @@ impl Compliance {
     /// [`Error::InvalidOption`].
     pub fn validate(&self) -> Result<()> {
         // (name, value, lower bound, lower bound included, upper bound, unit)
-        let reals: [(&str, f64, f64, bool, f64, &str); 7] = [
+        let reals: [(&str, f64, f64, bool, f64, &str); 8] = [
             ("virtual_mass", self.virtual_mass, 0.0, false, 100.0, "kg"),
             ("damping", self.damping, 0.0, true, 1e4, "N·s/m"),
             ("stiffness", self.stiffness, 0.0, false, 1e5, "N/m"),
@@ -142,6 +151,7 @@ impl Compliance {
             ),
             ("bias_time", self.bias_time, 0.0, false, 100.0, "s"),
             ("max_offset", self.max_offset, 0.0, false, 0.1, "m"),
+            ("tracing_guard", self.tracing_guard, 0.0, true, 1.0, "m"),
         ];
         for (name, value, low, closed, high, unit) in reals {
             let above = if closed { value >= low } else { value > low };
@@ -153,6 +163,13 @@ impl Compliance {
                     format!("{bracket}{low}, {high}] {unit}"),
                 ));
             }
+        }
+        if self.axes == [false; 3] {
+            return Err(invalid(
+                "axes",
+                format!("{:?}", self.axes),
+                "[x, y, z] flags with at least one true".into(),
+            ));
         }
         let [first, last] = self.stages;
         if !(CARRYING[0] <= first && first <= last && last <= CARRYING[1]) {
@@ -175,6 +192,12 @@ fn invalid(field: &str, value: String, allowed: String) -> Error {
         value,
         allowed,
     }
+}
+
+/// Whether `v` is an array of `len` values that each pass `kind`.
+fn array_of(v: &serde_json::Value, len: usize, kind: fn(&serde_json::Value) -> bool) -> bool {
+    v.as_array()
+        .is_some_and(|a| a.len() == len && a.iter().all(kind))
 }
 
 /// Expands the `compliance` keyword of a configuration override: `"compliance": "admittance"` or
@@ -242,11 +265,12 @@ pub fn expand_compliance(overrides: &mut serde_json::Value) -> Result<()> {
                 .is_some_and(|s| ["main", "secondary", "both"].contains(&s))
                 .then_some(())
                 .ok_or("\"main\", \"secondary\" or \"both\""),
-            _ => (v
-                .as_array()
-                .is_some_and(|a| a.len() == 2 && a.iter().all(|s| s.is_u64())))
-            .then_some(())
-            .ok_or("[first, last] stage numbers (integers)"),
+            _ if k == "axes" => array_of(&v, 3, serde_json::Value::is_boolean)
+                .then_some(())
+                .ok_or("[x, y, z] flags (true or false)"),
+            _ => array_of(&v, 2, serde_json::Value::is_u64)
+                .then_some(())
+                .ok_or("[first, last] stage numbers (integers)"),
         };
         if let Err(allowed) = expected {
             return Err(Error::InvalidOption {

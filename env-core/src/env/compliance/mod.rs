@@ -13,7 +13,7 @@
 
 pub mod config;
 
-use nalgebra::{Isometry3, Matrix6, Vector3, Vector6};
+use nalgebra::{Isometry3, Matrix6, Point3, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::control::differential_ik::{ArmFrames, DAMPING};
@@ -23,6 +23,7 @@ use crate::scene::grasp::Holder;
 
 use super::config::EnvConfig;
 use super::state::SimState;
+use super::tracing::carrying_hand;
 pub use config::{expand_compliance, Compliance, ComplianceArms};
 
 /// Offsets and velocities below this (m, m/s) are zero: a released gripper's offset ends exactly.
@@ -77,7 +78,11 @@ fn yield_force(c: &Compliance, state: &SimState, arm: usize) -> Option<Vector3<f
     if !(c.arms.includes(arm) && c.in_stage(state.stage)) {
         return None;
     }
-    state.grasps.get(Holder::gripper(arm)).map(|g| -g.force)
+    let mask = Vector3::from(c.axes.map(|on| if on { 1.0 } else { 0.0 }));
+    state
+        .grasps
+        .get(Holder::gripper(arm))
+        .map(|g| -g.force.component_mul(&mask))
 }
 
 /// `v` shrunk by `band` toward zero (zero inside the band).
@@ -90,9 +95,26 @@ fn dead_band(v: Vector3<f64>, band: f64) -> Vector3<f64> {
     }
 }
 
+/// The main gripper's offset bound: `max_offset`, shrunk by the tracing guard as its measured y–z
+/// tracing error (TCP `tool` against the carrying hand, world) grows.
+fn offset_bound(c: &Compliance, state: &SimState, arm: usize, tool: &Point3<f64>) -> f64 {
+    if arm != 0 || c.tracing_guard <= 0.0 || !state.stage.is_tracing() {
+        return c.max_offset;
+    }
+    let hand = state.avatar.hand(carrying_hand(state).side());
+    let error = (tool.y - hand.y).hypot(tool.z - hand.z);
+    c.max_offset * (1.0 - error / c.tracing_guard).clamp(0.0, 1.0)
+}
+
 /// One physics step of a gripper's admittance law `a` under its `measured` force (`None`: not
-/// yielding now).
-fn advance(c: &Compliance, a: &mut Admittance, measured: Option<Vector3<f64>>, dt: f64) {
+/// yielding now), its offset bounded by `bound`.
+fn advance(
+    c: &Compliance,
+    a: &mut Admittance,
+    measured: Option<Vector3<f64>>,
+    bound: f64,
+    dt: f64,
+) {
     let lowpass = |time: f64| if time > 0.0 { dt / (time + dt) } else { 1.0 };
     let drive = match measured {
         Some(f) => {
@@ -123,10 +145,10 @@ fn advance(c: &Compliance, a: &mut Admittance, measured: Option<Vector3<f64>>, d
     let mut x_new = x + dt * v_new;
     let mut v_new = v_new;
     let n = x_new.norm();
-    if n > c.max_offset {
+    if n > bound {
         // On the bound: no further outward motion.
         let out = x_new / n;
-        x_new = out * c.max_offset;
+        x_new = out * bound;
         let outward = v_new.dot(&out);
         if outward > 0.0 {
             v_new -= outward * out;
@@ -152,9 +174,11 @@ fn dls_position_step(frames: &ArmFrames, t: &Vector3<f64>) -> [f64; NQ] {
 /// Arm `arm`'s admittance step at physics rate: advances its law on the grasp force of this step and
 /// adds its offset (and offset rate) to the PID's joint `target` (and velocity feed-forward `rate`)
 /// through a damped-least-squares step at the target. Does nothing without compliance.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn yield_target(
     arm_model: &ArmModel,
     world_from_base: &Isometry3<f64>,
+    tool: &Point3<f64>,
     config: &EnvConfig,
     state: &mut SimState,
     arm: usize,
@@ -162,12 +186,16 @@ pub(crate) fn yield_target(
     rate: &mut [f64; NQ],
 ) {
     let (c, dt) = (&config.compliance, config.dt);
+    if state.compliance.is_none() {
+        return;
+    }
     let measured = yield_force(c, state, arm);
+    let bound = offset_bound(c, state, arm, tool);
     let Some(cs) = state.compliance.as_mut() else {
         return;
     };
     let a = &mut cs.arms[arm];
-    advance(c, a, measured, dt);
+    advance(c, a, measured, bound, dt);
     if a.offset == [0.0; 3] && a.velocity == [0.0; 3] {
         return;
     }
@@ -190,9 +218,21 @@ mod tests {
     fn run(c: &Compliance, force: Vector3<f64>, steps: usize) -> Admittance {
         let mut a = Admittance::default();
         // The static load first: the bias starts there, so nothing moves.
-        advance(c, &mut a, Some(Vector3::new(0.0, 0.0, -8.0)), DT);
+        advance(
+            c,
+            &mut a,
+            Some(Vector3::new(0.0, 0.0, -8.0)),
+            c.max_offset,
+            DT,
+        );
         for _ in 0..steps {
-            advance(c, &mut a, Some(Vector3::new(0.0, 0.0, -8.0) + force), DT);
+            advance(
+                c,
+                &mut a,
+                Some(Vector3::new(0.0, 0.0, -8.0) + force),
+                c.max_offset,
+                DT,
+            );
         }
         a
     }
@@ -218,7 +258,7 @@ mod tests {
         let c = Compliance::ADMITTANCE;
         let mut a = run(&c, Vector3::new(0.0, 10.0, 0.0), 50);
         for _ in 0..20_000 {
-            advance(&c, &mut a, None, DT);
+            advance(&c, &mut a, None, c.max_offset, DT);
         }
         assert_eq!(
             (a.offset, a.velocity, a.yielding),

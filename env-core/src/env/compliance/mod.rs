@@ -5,11 +5,12 @@
 //! holding the position-controlled tracer's path rigidly.
 //!
 //! `F` is the grasp's force on the gripper (the opposite of [`crate::scene::grasp::Grasp::force`]),
-//! low-passed (`force_filter_time`), minus its static bias (a slower low-pass, `bias_time`, started at
-//! the force when the gripper starts yielding: the tube's weight share never makes it sag), minus a
-//! dead band. Outside the active stages or without a grasp `F = 0` and the spring brings the offset
+//! low-passed (`force_filter_time`), minus its static bias (a slower low-pass, `bias_time`, started
+//! at the force when the gripper starts yielding: the tube's weight share never makes it sag), minus
+//! a dead band. Outside the active stages or without a grasp `F = 0` and the spring brings the offset
 //! back to zero. The law is integrated implicitly in `D` and `K` (stable for every valid parameter
-//! set) and the offset is clamped to `max_offset`. Allocation-free: fixed-size arrays only.
+//! set) and the offset is clamped to `max_offset`, for the main gripper less as its tracing error
+//! grows (`tracing_guard`). Allocation-free: fixed-size arrays only.
 
 pub mod config;
 

@@ -14,6 +14,7 @@ pub mod jacobian;
 pub mod kinematics;
 pub mod rnea;
 pub mod step;
+mod velocity;
 
 pub use aba::aba;
 pub use base::BaseMotion;

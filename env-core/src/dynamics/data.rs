@@ -132,13 +132,18 @@ impl ArmData {
     }
 }
 
-/// Whether two sets of link inertias are equal bit for bit (`-0.0` and `0.0` differ).
+/// Whether two sets of link inertias are equal bit for bit (`-0.0` and `0.0` differ). Branch-free
+/// over all 13 numbers of each link: this runs at every ABA and must cost far less than recomputing.
 fn same_bits(a: &[Inertia; NQ], b: &[Inertia; NQ]) -> bool {
-    fn bits(i: &Inertia) -> impl Iterator<Item = u64> + '_ {
-        std::iter::once(i.mass)
-            .chain(i.com.iter().copied())
-            .chain(i.inertia_com.iter().copied())
-            .map(f64::to_bits)
+    let mut same = true;
+    for (x, y) in a.iter().zip(b) {
+        same &= x.mass.to_bits() == y.mass.to_bits();
+        for k in 0..3 {
+            same &= x.com[k].to_bits() == y.com[k].to_bits();
+        }
+        for k in 0..9 {
+            same &= x.inertia_com[k].to_bits() == y.inertia_com[k].to_bits();
+        }
     }
-    a.iter().zip(b).all(|(x, y)| bits(x).eq(bits(y)))
+    same
 }

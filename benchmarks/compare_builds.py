@@ -8,7 +8,7 @@
   DIR --no-deps WHEEL``; ``-`` for the installed package); runs ``srl-gym bench env`` in each and compares
   every row.
 
-Usage: ``python benchmarks/compare_builds.py --step OLD NEW --site OLD_DIR - --json results/bench_compare.json``.
+Usage: ``python benchmarks/compare_builds.py --step OLD NEW --site OLD_DIR - --json FILE``.
 """
 
 from __future__ import annotations
@@ -52,8 +52,9 @@ def bench_env_rows(site: str, min_time: float) -> dict[str, float]:
         env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(Path(site).resolve()), env.get("PYTHONPATH")]))
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "env.json"
+        command = ["bench", "env", "--min-time", str(min_time), "--json", str(out)]
         subprocess.run(
-            [sys.executable, "-m", "srl_gym.cli", "bench", "env", "--min-time", str(min_time), "--json", str(out)],
+            [sys.executable, "-m", "srl_gym.cli", *command],
             env=env,
             check=True,
             capture_output=True,
@@ -76,7 +77,9 @@ def compare(samples: dict[str, list[dict[str, float]]]) -> list[dict[str, Any]]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--step", nargs=2, metavar=("BASE", "NEW"), help="two step-bench binaries")
-    parser.add_argument("--site", nargs=2, metavar=("BASE", "NEW"), help="two srl_gym package dirs ('-': installed)")
+    parser.add_argument(
+        "--site", nargs=2, metavar=("BASE", "NEW"), help="two srl_gym package dirs ('-': installed)"
+    )
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--min-time", type=float, default=0.3, help="bench env's window (s)")
     parser.add_argument("--json", type=Path, default=None)
@@ -101,7 +104,8 @@ def main(argv: list[str] | None = None) -> int:
         result[f"{kind}_samples"] = samples
         for row in result[kind]:
             ratio = row["new/base"]
-            print(f"  {row['name']:<48} base {row['base']:>12.4g}  new {row['new']:>12.4g}  new/base {ratio:.3f}")
+            values = f"base {row['base']:>12.4g}  new {row['new']:>12.4g}  new/base {ratio:.3f}"
+            print(f"  {row['name']:<48} {values}")
     result["load_after"] = os.getloadavg()
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)

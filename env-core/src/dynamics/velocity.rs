@@ -80,3 +80,54 @@ pub(crate) fn velocity_pass(
     }
     pass.key = Some(key);
 }
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector3;
+
+    use crate::dynamics::{aba, rnea, ArmData, BaseMotion};
+    use crate::model::{ArmModel, NQ};
+
+    /// A shared data reuses the pass only for the very same inputs: changing q̇ alone, the base's twist
+    /// alone or q alone gives what fresh data gives, bit for bit.
+    #[test]
+    fn the_shared_pass_is_reused_only_for_the_same_inputs() {
+        let model = ArmModel::gen3();
+        let mut shared = ArmData::new(&model);
+        let q = [0.3, -0.6, 0.5, 1.1, -0.2, 0.7, 0.1];
+        let mut q2 = q;
+        q2[1] = 0.4;
+        let qd = [0.2, -0.4, 0.1, 0.3, -0.5, 0.6, -0.1];
+        let mut qd2 = qd;
+        qd2[6] = 0.9;
+        let base = BaseMotion::default();
+        let mut moving = base;
+        moving.linear_velocity = Vector3::new(0.1, 0.0, -0.2);
+        let tau = [1.0; NQ];
+        let cases = [
+            (q, qd, base),
+            (q, qd2, base),
+            (q, qd2, moving),
+            (q2, qd2, moving),
+            (q, qd, base),
+        ];
+        for (k, (q, qd, base)) in cases.into_iter().enumerate() {
+            let bias = *rnea(&model, &mut shared, &q, &qd, &[0.0; NQ], &base);
+            let qdd = *aba(&model, &mut shared, &q, &qd, &tau, &[0.1; NQ], &base);
+            let mut fresh = ArmData::new(&model);
+            let bias_fresh = *rnea(&model, &mut fresh, &q, &qd, &[0.0; NQ], &base);
+            let qdd_fresh = *aba(
+                &model,
+                &mut ArmData::new(&model),
+                &q,
+                &qd,
+                &tau,
+                &[0.1; NQ],
+                &base,
+            );
+            let bits = |x: &[f64; NQ]| x.map(f64::to_bits);
+            assert_eq!(bits(&bias), bits(&bias_fresh), "RNEA, case {k}");
+            assert_eq!(bits(&qdd), bits(&qdd_fresh), "ABA, case {k}");
+        }
+    }
+}

@@ -8,6 +8,7 @@
 mod approach;
 pub mod benchmark;
 mod command;
+mod mocap_filter;
 pub mod observed;
 pub mod policy;
 mod pregrasp;

@@ -25,6 +25,7 @@ use crate::scene::avatar::Channels;
 use crate::task::Stage;
 
 use super::approach::Phase;
+use super::mocap_filter::MocapFilter;
 use super::observed::{ObservationIndex, Observed};
 use super::scene::PlanningScene;
 
@@ -63,8 +64,13 @@ pub struct ExpertOptions {
     pub seed: u64,
     /// Lead the tracer by the configuration's known latencies as well (docs/perturbations.md): the
     /// motion-capture latency and the action latency, in control periods, are added to `lookahead`,
-    /// as a prototype's controller would add its measured latency. No effect without them.
+    /// as a prototype's controller would add its measured latency, and the tracer places the arms'
+    /// mounts where the worker's channels will be after them (channels + velocities × latency). No
+    /// effect without them.
     pub compensate_latency: bool,
+    /// Estimate the tracked hands with the tracker's known noise and dropouts (`mocap_filter`):
+    /// no effect on a tracker without position noise and dropouts.
+    pub filter_mocap: bool,
 }
 
 impl Default for ExpertOptions {
@@ -86,6 +92,7 @@ impl Default for ExpertOptions {
             max_joint_jump: 0.02,
             seed: 0,
             compensate_latency: true,
+            filter_mocap: true,
         }
     }
 }
@@ -150,6 +157,10 @@ pub struct Expert {
     /// Under action latency: the joint targets the commands sent so far will have set when this
     /// one arrives (the observed targets lag behind them); `None` until the episode's first command.
     pub(super) sent_targets: Option<[[f64; NQ]; 2]>,
+    /// The configuration's motion-capture plus action latency (s) when compensated, else 0.
+    pub(super) latency_lead: f64,
+    /// The tracked worker's estimate (`None`: the tracker is read as is).
+    pub(super) mocap: Option<MocapFilter>,
 }
 
 /// `q` with each continuous joint moved by whole turns to lie within π of `reference`.
@@ -173,9 +184,15 @@ impl Expert {
         let control_dt = config.dt * config.frame_skip as f64;
         let p = &config.perturbation;
         let latency_steps = p.mocap_latency_steps + p.action_latency_steps;
-        if options.compensate_latency && latency_steps > 0 {
-            options.lookahead += latency_steps as f64 * control_dt;
+        let latency_lead = if options.compensate_latency {
+            latency_steps as f64 * control_dt
+        } else {
+            0.0
+        };
+        if latency_lead > 0.0 {
+            options.lookahead += latency_lead;
         }
+        let mocap = MocapFilter::new(p, control_dt).filter(|_| options.filter_mocap);
         let scene = PlanningScene::new(config.tube, &[])?;
         let layout = ObservationLayout::new();
         Ok(Self {
@@ -201,6 +218,8 @@ impl Expert {
             options,
             action_latency: p.action_latency_steps,
             sent_targets: None,
+            latency_lead,
+            mocap,
         })
     }
 
@@ -213,6 +232,9 @@ impl Expert {
         self.plans.clear();
         self.last = None;
         self.sent_targets = None;
+        if let Some(filter) = self.mocap.as_mut() {
+            filter.reset();
+        }
         self.rng = ChaCha8Rng::seed_from_u64(self.options.seed);
     }
 
@@ -228,7 +250,10 @@ impl Expert {
 
     /// Computes the 16 action channels for observation `obs`.
     pub fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-        let o = self.index.decode(obs);
+        let mut o = self.index.decode(obs);
+        if let Some(filter) = self.mocap.as_mut() {
+            filter.update(&mut o);
+        }
         if !self.initialized {
             for a in 0..2 {
                 self.targets[a] = match self.codec.mode() {

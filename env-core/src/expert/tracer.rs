@@ -51,7 +51,14 @@ impl Expert {
             _ => 1.0,
         };
         let base_rot = self.main_grasp_rotation(o, s_goal);
-        let _ = self.scene.set_avatar(&o.channels);
+        // The arms ride on the worker: under a known latency, place them where the worker will be.
+        let mut channels = o.channels;
+        if self.latency_lead > 0.0 {
+            for (c, v) in channels.iter_mut().zip(&o.channel_velocities) {
+                *c += v * self.latency_lead;
+            }
+        }
+        let _ = self.scene.set_avatar(&channels);
         // Redundancy (optional): first slide along the self-motion manifold into the joints'
         // comfortable band, then solve the new tracing point from there.
         let seed = if self.options.null_space_step > 0.0 {

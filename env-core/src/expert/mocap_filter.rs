@@ -1,0 +1,143 @@
+//! The expert's estimate of the tracked worker (docs/expert.md#tracked-worker-filter): a
+//! constant-velocity Kalman filter per hand axis that integrates the tracker's own velocity and
+//! weighs each new position by the tracker's noise, and detection of dropped frames (a frame
+//! repeated bit for bit) with prediction over them.
+//!
+//! Its parameters come from the sensor model the configuration states (the tracker's datasheet):
+//! the position and velocity noise and whether frames drop. Without position noise and dropouts it
+//! is not built, and the expert reads the tracker as is; without position noise its fresh positions
+//! are the tracker's own.
+
+use nalgebra::{Point3, Vector3};
+
+use crate::env::perturbation::Perturbation;
+use crate::scene::avatar::Channels;
+
+use super::observed::Observed;
+
+/// Variance a hand's position estimate gains per control step beyond the integrated velocity noise
+/// (m²): the hand's acceleration within a step, (½ · 2 m/s² · (20 ms)²)², a judgement.
+const MODEL_VARIANCE: f64 = 1.6e-7;
+
+/// What the filter carries from one control step to the next.
+#[derive(Debug, Clone)]
+pub(super) struct MocapFilter {
+    /// The tracker's position noise variance per axis (m²).
+    position_variance: f64,
+    /// Variance the estimate gains per step (m²): integrated velocity noise plus the model's.
+    step_variance: f64,
+    /// Whether the tracker drops frames (only then is a repeated frame taken for a dropout).
+    drops_frames: bool,
+    /// The control period (s).
+    dt: f64,
+    /// The state: `None` until the episode's first frame.
+    state: Option<FilterState>,
+}
+
+#[derive(Debug, Clone)]
+struct FilterState {
+    /// Estimated hand positions (at the delivered frame's time).
+    hand: [Point3<f64>; 2],
+    /// Their variance per axis (m²).
+    variance: f64,
+    /// The last delivered frame (hand positions, velocities, channels, channel velocities).
+    frame: Frame,
+    /// Frames missed since the last fresh one.
+    stale: usize,
+}
+
+/// The tracker's values in one observation.
+#[derive(Debug, Clone, PartialEq)]
+struct Frame {
+    hand: [Point3<f64>; 2],
+    hand_vel: [Vector3<f64>; 2],
+    channels: Channels,
+    channel_velocities: Channels,
+}
+
+impl Frame {
+    fn of(o: &Observed) -> Self {
+        Self {
+            hand: o.hand,
+            hand_vel: o.hand_vel,
+            channels: o.channels,
+            channel_velocities: o.channel_velocities,
+        }
+    }
+}
+
+impl MocapFilter {
+    /// The filter for the tracker `p` describes at control period `dt`; `None` when the tracker has
+    /// neither position noise nor dropouts (nothing to estimate).
+    pub(super) fn new(p: &Perturbation, dt: f64) -> Option<Self> {
+        (p.hand_position_noise > 0.0 || p.mocap_dropout > 0.0).then(|| Self {
+            position_variance: p.hand_position_noise.powi(2),
+            // Trapezoidal integration of two noisy velocities: ½ (σ_v dt)² per axis.
+            step_variance: 0.5 * (p.hand_velocity_noise * dt).powi(2) + MODEL_VARIANCE,
+            drops_frames: p.mocap_dropout > 0.0,
+            dt,
+            state: None,
+        })
+    }
+
+    /// Forgets the episode.
+    pub(super) fn reset(&mut self) {
+        self.state = None;
+    }
+
+    /// Replaces the tracker's values in `o` by the estimate: filtered hand positions and, after
+    /// dropped frames, hands and channels predicted over the frames missed.
+    pub(super) fn update(&mut self, o: &mut Observed) {
+        let frame = Frame::of(o);
+        let Some(s) = self.state.as_mut() else {
+            self.state = Some(FilterState {
+                hand: o.hand,
+                variance: self.position_variance,
+                frame,
+                stale: 0,
+            });
+            return;
+        };
+        let dt = self.dt;
+        if self.drops_frames && frame == s.frame {
+            // A dropped frame: predict over it on the last velocities, measure nothing.
+            s.stale += 1;
+            for h in 0..2 {
+                s.hand[h] += s.frame.hand_vel[h] * dt;
+            }
+            s.variance += self.step_variance;
+            o.hand = s.hand;
+            let ahead = s.stale as f64 * dt;
+            for c in 0..o.channels.len() {
+                o.channels[c] += o.channel_velocities[c] * ahead;
+            }
+            return;
+        }
+        // A fresh frame, `stale + 1` periods after the previous fresh one.
+        let span = (s.stale + 1) as f64 * dt;
+        for h in 0..2 {
+            let mean_velocity = 0.5 * (s.frame.hand_vel[h] + frame.hand_vel[h]);
+            // The periods already predicted over dropped frames used the old velocity.
+            let predicted =
+                s.hand[h] + (mean_velocity - s.frame.hand_vel[h]) * span + s.frame.hand_vel[h] * dt;
+            s.hand[h] = predicted;
+        }
+        s.variance += self.step_variance;
+        let gain = if self.position_variance > 0.0 {
+            s.variance / (s.variance + self.position_variance)
+        } else {
+            1.0
+        };
+        for h in 0..2 {
+            if gain < 1.0 {
+                s.hand[h] += (frame.hand[h] - s.hand[h]) * gain;
+            } else {
+                s.hand[h] = frame.hand[h];
+            }
+        }
+        s.variance *= 1.0 - gain;
+        s.stale = 0;
+        s.frame = frame;
+        o.hand = s.hand;
+    }
+}

@@ -141,3 +141,89 @@ impl MocapFilter {
         o.hand = s.hand;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::env::observation::ObservationLayout;
+    use crate::env::perturbation::state::gauss;
+    use crate::expert::observed::ObservationIndex;
+
+    const DT: f64 = 0.02;
+
+    /// An observation with the hands at `hand` moving at `vel`, the lift at `lift` moving at 0.1 m/s.
+    fn observed(hand: Point3<f64>, vel: Vector3<f64>, lift: f64) -> Observed {
+        let index = ObservationIndex::new(&ObservationLayout::new());
+        let mut o = index.decode(&vec![0.0; index.size()]);
+        o.hand = [hand, hand + Vector3::new(0.0, 0.4, 0.0)];
+        o.hand_vel = [vel; 2];
+        o.channels[0] = lift;
+        o.channel_velocities[0] = 0.1;
+        o
+    }
+
+    #[test]
+    fn is_not_built_without_position_noise_or_dropouts() {
+        let p = Perturbation {
+            hand_velocity_noise: 0.01,
+            mocap_latency_steps: 2,
+            ..Perturbation::NONE
+        };
+        assert!(MocapFilter::new(&p, DT).is_none());
+    }
+
+    #[test]
+    fn predicts_over_a_dropped_frame_and_passes_fresh_ones_without_noise() {
+        let p = Perturbation {
+            mocap_dropout: 0.1,
+            ..Perturbation::NONE
+        };
+        let mut f = MocapFilter::new(&p, DT).unwrap();
+        let v = Vector3::new(0.0, 0.2, -0.1);
+        let start = Point3::new(0.3, -0.2, 1.1);
+        let mut o = observed(start, v, 0.5);
+        f.update(&mut o);
+        assert_eq!(o.hand[0], start);
+        // The same frame again is a dropout: the hand and channels move on by one period.
+        let mut again = observed(start, v, 0.5);
+        f.update(&mut again);
+        assert!((again.hand[0] - (start + v * DT)).norm() < 1e-12);
+        assert!((again.channels[0] - (0.5 + 0.1 * DT)).abs() < 1e-12);
+        // A fresh frame without position noise is taken as measured.
+        let next = start + v * (2.0 * DT);
+        let mut fresh = observed(next, v, 0.5 + 0.2 * DT);
+        f.update(&mut fresh);
+        assert_eq!(fresh.hand[0], next);
+    }
+
+    #[test]
+    fn reduces_the_position_noise_of_a_moving_hand() {
+        let p = Perturbation {
+            hand_position_noise: 1e-3,
+            hand_velocity_noise: 0.01,
+            ..Perturbation::NONE
+        };
+        let mut f = MocapFilter::new(&p, DT).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let v = Vector3::new(0.05, 0.2, 0.1);
+        let (mut raw, mut filtered) = (0.0, 0.0);
+        for k in 0..500 {
+            let truth = Point3::new(0.3, -0.2, 1.0) + v * (k as f64 * DT);
+            let noise = Vector3::new(gauss(&mut rng), gauss(&mut rng), gauss(&mut rng)) * 1e-3;
+            let vel_noise = Vector3::new(gauss(&mut rng), gauss(&mut rng), gauss(&mut rng)) * 0.01;
+            let mut o = observed(truth + noise, v + vel_noise, 0.0);
+            f.update(&mut o);
+            if k >= 50 {
+                raw += noise.norm_squared();
+                filtered += (o.hand[0] - truth).norm_squared();
+            }
+        }
+        assert!(
+            filtered < 0.3 * raw,
+            "filtered {filtered:.3e} raw {raw:.3e}"
+        );
+    }
+}

@@ -2,7 +2,8 @@
 # Reproduces baselines/results/ (the runs of baselines/README.md), two training processes at a time.
 #   bash baselines/run_all.sh            # every phase, in order (≈ 97 min of training on 2 cores)
 #   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | eval_models |
-#                                        #   dagger_joint | dagger_ee | bc_ppo | eval_imitation | report
+#                                        #   dagger_joint | dagger_ee | bc_ppo | ppo_secure | ppo_reach_ee |
+#                                        #   eval_imitation | report
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -51,6 +52,19 @@ evaluate_model() {  # run env-id label train-seed: the committed zip on 100 eval
     --label "$3" --train-seed "$4" --json "$RES/eval_$1.json" > "$RUNS/logs/eval_$1.txt"
 }
 
+rl_publish() {  # algo env-short env-id minutes variant mode: train seed 0, commit the zip, 100 eval seeds
+  local run=$1-$5_$2_s0 model=$1-$6_$2_s0
+  train "$1" "$2" "$3" 0 "$4" "$5"
+  rm "$RES/eval_$run.json"  # train's 20-episode check; the committed zip gets 100 below
+  # without the Adam moments (a fresh optimizer), so the committed zip stays < 1 MB
+  $PY -c "import sys; from stable_baselines3 import PPO; m = PPO.load(sys.argv[1], device='cpu'); \
+m.policy.optimizer = m.policy.optimizer_class(m.policy.parameters(), lr=1e-4); m.save(sys.argv[2])" \
+    "$RUNS/$run/final_model.zip" "baselines/models/$model.zip"
+  cp "$RUNS/$run/train.json" "$RES/train_$model.json"
+  cp "$RUNS/$run/progress.csv" "$RES/progress_$model.csv"
+  evaluate_model "$model" "$3" "$1" 0
+}
+
 phase() {
   case "$1" in
     reach)    train ppo reach srl_gym/Reach-v0 0 7 & train ppo reach srl_gym/Reach-v0 1 7 & wait ;;
@@ -92,6 +106,11 @@ m.policy.optimizer = m.policy.optimizer_class(m.policy.parameters(), lr=1e-4); m
         "$RUNS/ppo-bcinit_reach_s0/final_model.zip" baselines/models/bc-ppo-joint_reach_s0.zip
       cp "$RUNS/ppo-bcinit_reach_s0/train.json" "$RES/train_bc-ppo-joint_reach_s0.json"
       evaluate_model bc-ppo-joint_reach_s0 srl_gym/Reach-v0 bc-ppo 0 ;;
+    ppo_secure)  # PPO on Secure-v0 (joint_delta): the main arm's channels fixed (hold still, gripper closed),
+                 # a via point beside the worker in the shaping (configs/ppo_secure_via.json), 30 min
+      rl_publish ppo secure srl_gym/Secure-v0 30 via joint ;;
+    ppo_reach_ee)  # plain PPO on Reach-v0 in ee_delta (configs/ppo_reach_ee.json), 10 min
+      rl_publish ppo reach srl_gym/Reach-v0 10 ee ee ;;
     eval_imitation)  # re-evaluate every committed imitation model (after an env change)
       for m in baselines/models/*.zip; do
         run=$(basename "$m" .zip)                   # e.g. dagger-ee_trace_s0

@@ -12,6 +12,12 @@ BC→PPO: a config with ``"init_from": "path/to/bc_or_dagger.zip"`` starts PPO f
 (its policy and normalisation; the config's hyperparameters, typically a low learning rate), with the
 log std set to ``"init_log_std"`` and, for ``"value_warmup_steps"``, only the value function trained
 first (the policy frozen), so that fine-tuning does not start with a random critic.
+
+Fixed channels: ``"fixed_actions": {"0": 0.0, ..., "7": 1.0}`` (action index -> value) trains on the
+other channels only (the env sees the fixed values there), and ``final_model.zip`` is then widened
+back to the env's full action space (:func:`widen_fixed`): a plain SB3 model whose fixed channels
+output exactly those values, so ``srl-gym evaluate`` runs it on the raw env. Secure-v0 uses it for the
+main arm, whose role there is to hold still with its gripper closed (docs/stages.md).
 """
 
 from __future__ import annotations
@@ -56,16 +62,49 @@ def shape(venv, cfg: dict[str, Any]):
     when an episode *terminates* without success (a failure such as ``main_grasp_lost``), so that ending
     an episode early is never cheaper than staying in it. ``{"normalize_reward": true}`` adds SB3's
     reward-only ``VecNormalize`` (observations untouched, so the saved model runs on the raw env).
+    ``{"via_point": {"arm": "secondary", "point": [x, y, z], "radius": R, "weight": W}}`` adds
+    ``W * (d_prev - d)``, ``d`` the arm's tool point's distance to ``point``, until the tool point first
+    comes within ``R`` of it in the episode (potential-based, 0 afterwards): a way around an obstacle
+    that the env's straight-line ``progress`` term does not show.
     The VecMonitor sits underneath: logged returns are always the env's own reward.
     """
     import numpy as np
     from stable_baselines3.common.vec_env import VecEnvWrapper, VecNormalize
 
+    via = (cfg.get("shaping") or {}).get("via_point")
+    if via:
+        layout = venv.get_attr("observation_layout")[0]
+        lo, hi = layout[f"{via['arm']}/tool_pos"]
+        point = np.asarray(via["point"], np.float64)
+        radius, weight = float(via["radius"]), float(via["weight"])
+
+        class ViaPoint(VecEnvWrapper):
+            def reset(self):
+                obs = self.venv.reset()
+                self.dist = np.linalg.norm(obs[:, lo:hi] - point, axis=1)
+                self.active = np.ones(self.num_envs, bool)
+                return obs
+
+            def step_wait(self):
+                obs, rew, dones, infos = self.venv.step_wait()
+                last = obs.copy()
+                for i in np.flatnonzero(dones):
+                    last[i] = infos[i]["terminal_observation"]
+                dist = np.linalg.norm(last[:, lo:hi] - point, axis=1)
+                rew = rew + np.where(self.active, weight * (self.dist - dist), 0.0).astype(rew.dtype)
+                self.active &= dist > radius
+                self.dist = np.where(dones, np.linalg.norm(obs[:, lo:hi] - point, axis=1), dist)
+                self.active |= dones
+                return obs, rew, dones, infos
+
+        venv = ViaPoint(venv)
+
     sh = cfg.get("shaping") or {}
     fixed = float(sh.get("failure_penalty", 0.0))
     per_step = float(sh.get("failure_penalty_per_remaining_step", 0.0))
     if fixed or per_step:
-        horizon = int(venv.get_attr("spec")[0].max_episode_steps)
+        # the batch's own step limit (the id's duration in steps; the spec has none, DurationLimit sets it)
+        horizon = int(venv.get_attr("driver")[0].max_episode_steps)
 
         class FailurePenalty(VecEnvWrapper):
             def reset(self):
@@ -86,6 +125,101 @@ def shape(venv, cfg: dict[str, Any]):
     if sh.get("normalize_reward"):
         gamma = cfg["hyperparams"].get("gamma", 0.99)
         venv = VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=gamma)
+    return venv
+
+
+def fixed_of(cfg: dict[str, Any]) -> dict[int, float]:
+    """The config's ``"fixed_actions"`` as {channel index: value}."""
+    return {int(k): float(v) for k, v in (cfg.get("fixed_actions") or {}).items()}
+
+
+def fix_actions(venv, fixed: dict[int, float]):
+    """``venv`` with the ``fixed`` channels taken out of the action space and set to their values."""
+    import numpy as np
+    from gymnasium import spaces
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    n = venv.action_space.shape[0]
+    bad = [i for i in fixed if not 0 <= i < n]
+    if bad:
+        raise ValueError(f"fixed_actions indices {bad} are outside the action's 0..{n - 1}")
+    free = [i for i in range(n) if i not in fixed]
+    full = np.zeros(n, np.float32)
+    full[list(fixed)] = list(fixed.values())
+
+    class FixedActions(VecEnvWrapper):
+        def __init__(self) -> None:
+            super().__init__(venv, action_space=spaces.Box(-1.0, 1.0, (len(free),), np.float32))
+
+        def reset(self):
+            return self.venv.reset()
+
+        def step_async(self, actions) -> None:
+            a = np.tile(full, (len(actions), 1))
+            a[:, free] = actions
+            self.venv.step_async(a)
+
+        def step_wait(self):
+            return self.venv.step_wait()
+
+    return FixedActions()
+
+
+def widen_fixed(model, full_venv, fixed: dict[int, float], hp: dict[str, Any]):
+    """A PPO model on ``full_venv``'s action space acting as ``model`` (trained without the ``fixed``
+    channels) does on the free ones and outputting the fixed values exactly on the others (zero
+    weights, the value as bias, a negligible std)."""
+    import torch
+    from stable_baselines3 import PPO
+
+    wide = PPO("MlpPolicy", full_venv, device="cpu", verbose=0, **hp)
+    src, dst = model.policy, wide.policy
+    state = {k: v for k, v in src.state_dict().items() if not k.startswith(("action_net", "log_std"))}
+    dst.load_state_dict(state, strict=False)
+    n = full_venv.action_space.shape[0]
+    free = [i for i in range(n) if i not in fixed]
+    with torch.no_grad():
+        dst.action_net.weight.zero_()
+        dst.action_net.bias.zero_()
+        dst.log_std.fill_(-20.0)
+        dst.action_net.weight[free] = src.action_net.weight
+        dst.action_net.bias[free] = src.action_net.bias
+        dst.log_std[free] = src.log_std
+        for i, v in fixed.items():
+            dst.action_net.bias[i] = v
+    wide.num_timesteps = model.num_timesteps
+    return wide
+
+
+class RetryingResets:
+    """The native batch with a ``reset_one`` that draws another seed when the core finds no valid
+    start state (``InvalidStateError``: about 1 in 2000 Secure-v0 seeds, "no collision-free IK
+    solution"), so that a long run is not ended by one seed. Everything else is the batch's own."""
+
+    def __init__(self, core, draw) -> None:
+        self.core, self.draw = core, draw
+
+    def reset_one(self, i: int, seed: int):
+        from srl_gym import InvalidStateError
+
+        for _ in range(10):
+            try:
+                return self.core.reset_one(i, seed)
+            except InvalidStateError as e:
+                print(f"env {i}: seed {seed} has no start state ({e}); drawing another", flush=True)
+                seed = self.draw(i)
+        return self.core.reset_one(i, seed)
+
+    def __getattr__(self, name: str):
+        return getattr(self.core, name)
+
+
+def retry_resets(venv):
+    """Installs :class:`RetryingResets` in the SRL batch under ``venv``'s wrappers."""
+    inner = venv
+    while hasattr(inner, "venv"):
+        inner = inner.venv
+    inner.core = RetryingResets(inner.core, inner.driver.next_seed)
     return venv
 
 
@@ -255,7 +389,11 @@ def train(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     n_envs = int(cfg["n_envs"])
-    venv = shape(make_vec_env(env_id, n_envs=n_envs, seed=seed, threads=1, **cfg["env_kwargs"]), cfg)
+    env_venv = retry_resets(make_vec_env(env_id, n_envs=n_envs, seed=seed, threads=1, **cfg["env_kwargs"]))
+    fixed = fixed_of(cfg)
+    if fixed and (algo != "ppo" or cfg.get("init_from")):
+        raise ValueError("fixed_actions needs algo ppo without init_from")
+    venv = shape(fix_actions(env_venv, fixed) if fixed else env_venv, cfg)
     hp = dict(cfg["hyperparams"])
     if "net_arch" in hp:  # shorthand
         hp.setdefault("policy_kwargs", {})["net_arch"] = hp.pop("net_arch")
@@ -286,6 +424,9 @@ def train(
         total_timesteps=max(timesteps - warmup, 1), callback=callbacks, reset_num_timesteps=not warmup
     )
     wall = time.perf_counter() - t0
+    if fixed:  # the saved model acts on the env's whole action space
+        model = widen_fixed(model, env_venv, fixed, hp)
+        model.srl_gym_control_mode = cfg["env_kwargs"].get("control_mode", "joint_delta")
     model.save(out / "final_model.zip")
     summary = {
         "algo": algo,

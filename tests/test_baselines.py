@@ -187,3 +187,61 @@ def test_ppo_ee_delta_smoke(tmp_path: Path) -> None:
     assert json.loads((out / "train.json").read_text())["timesteps"] == 2048
     assert control_mode_of(model) == "ee_delta"
     assert evaluate(model, "srl_gym/Reach-v0", 1, seed=10_000)["summary"]["control_mode"] == "ee_delta"
+
+
+def test_ppo_fixed_actions_smoke(tmp_path: Path) -> None:
+    """``"fixed_actions"``: PPO learns the other channels only; the saved model acts on the whole action
+    space and outputs exactly the fixed values on the fixed channels."""
+    import numpy as np
+
+    cfg = json.loads((BASELINES / "configs" / "ppo_tiny.json").read_text())
+    cfg["fixed_actions"] = {str(i): (1.0 if i == 7 else 0.0) for i in range(8)}
+    (tmp_path / "fixed.json").write_text(json.dumps(cfg))
+    out = tmp_path / "ppo_fixed"
+    _run(
+        str(BASELINES / "train.py"),
+        "--algo",
+        "ppo",
+        "--env",
+        "srl_gym/Secure-v0",
+        "--timesteps",
+        "1024",
+        "--out",
+        str(out),
+        "--config",
+        str(tmp_path / "fixed.json"),
+        "--no-progress",
+        timeout=180,
+    )
+    import gymnasium as gym
+
+    import srl_gym  # noqa: F401
+    from srl_gym.evaluate import load_model
+
+    model = load_model(str(out / "final_model.zip"))
+    env = gym.make("srl_gym/Secure-v0")
+    obs, _ = env.reset(seed=5000)
+    assert model.action_space.shape == env.action_space.shape == (16,)
+    for deterministic in (True, False):
+        action = model.predict(obs, deterministic=deterministic)[0]
+        np.testing.assert_allclose(action[:8], [0, 0, 0, 0, 0, 0, 0, 1], atol=1e-6)
+        assert np.any(action[8:] != 0.0)
+
+
+def test_retrying_resets_draws_another_seed() -> None:
+    """A seed without a start state (``InvalidStateError``) is replaced by a freshly drawn one."""
+    sys.path.insert(0, str(BASELINES))
+    from train import RetryingResets
+
+    from srl_gym import InvalidStateError
+
+    class Core:
+        obs_size = 3
+
+        def reset_one(self, i: int, seed: int) -> int:
+            if seed == 1:
+                raise InvalidStateError("no collision-free IK solution")
+            return seed
+
+    core = RetryingResets(Core(), draw=lambda i: 2)
+    assert core.reset_one(0, 1) == 2 and core.reset_one(0, 5) == 5 and core.obs_size == 3

@@ -48,3 +48,14 @@ def test_model_loads_and_acts(path: Path) -> None:
         if terminated or truncated:
             break
     env.close()
+
+
+@pytest.mark.parametrize("path", MODELS, ids=[p.stem for p in MODELS])
+def test_model_control_mode_matches_its_name(path: Path) -> None:
+    """``…-ee_<env>_s<seed>.zip`` acts in ``ee_delta``, ``…-joint_…`` in ``joint_delta``: the name the
+    table's control-mode column is read from."""
+    label = path.stem.split("_")[0]
+    named = {"ee": "ee_delta", "joint": "joint_delta"}.get(label.rsplit("-", 1)[-1])
+    if named is None:
+        pytest.skip(f"{path.name} names no control mode")
+    assert control_mode_of(str(path)) == named

@@ -974,3 +974,20 @@ fn batch_env_validates_the_whole_batch_first() {
         .step(&actions, &mut obs, &mut rew, &mut te, &mut tr)
         .unwrap();
 }
+
+/// Seeds whose first 60 IK restarts found no collision-free placement of an arm (found by SB3 runs
+/// drawing random 64-bit seeds): reset still builds a valid start state for them (a zero action
+/// neither fails nor ends the episode), and it is a deterministic function of the seed.
+#[test]
+fn rare_seeds_without_an_early_placement_still_reset() {
+    for seed in [2_981_598_667_457_195_737u64, 718_357_061_418_477_312] {
+        let mut a = env(TaskVariant::Secure);
+        a.reset(seed, ResetOptions::default())
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        let mut b = env(TaskVariant::Secure);
+        b.reset(seed, ResetOptions::default()).unwrap();
+        assert_eq!(bits(a.observation()), bits(b.observation()));
+        let r = a.step(&ZERO).unwrap();
+        assert!(!r.terminated, "seed {seed}: {:?}", r.info.failure);
+    }
+}

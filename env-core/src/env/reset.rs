@@ -48,8 +48,9 @@ pub(crate) fn folded_pose(arm: &ArmModel, which: usize) -> [f64; NQ] {
 
 #[allow(clippy::too_many_arguments)]
 /// Solves arm `which` onto the tool pose `(point, orientation)` (world) without touching the human, the
-/// other arm or the floor; tries the warm start first, then seeded restarts.
-fn solve_arm_onto(
+/// other arm or the floor; tries the warm start first, then seeded restarts. `false` if none of them
+/// gives a collision-free placement (the arm is then left where the last attempt put it).
+fn place_arm(
     world: &mut World,
     state: &mut SimState,
     config: &EnvConfig,
@@ -58,7 +59,7 @@ fn solve_arm_onto(
     orientation: UnitQuaternion<f64>,
     any_approach: bool,
     rng: &mut ChaCha8Rng,
-) -> Result<()> {
+) -> bool {
     let mut ws = IkWorkspace::new(&world.model.arm);
     let base = state.avatar.world_from_mount(Holder::gripper(which).side());
     let options = IkOptions::default();
@@ -125,20 +126,56 @@ fn solve_arm_onto(
     if let Some((q, _)) = best {
         state.arms[which] = ArmState { q, qd: [0.0; NQ] };
         world.refresh_kinematics(state);
-        return Ok(());
+        return true;
     }
-    Err(Error::InvalidState(format!(
-        "no collision-free IK solution for arm {which} at {point:?}"
-    )))
+    false
 }
 
-/// The physically consistent start state of `stage` for episode `seed`.
+/// Draws of a start state tried at most per reset: a draw (the worker's keys, the tube) whose grasp an
+/// arm cannot reach without touching the worker is replaced by the next one. Such draws are rare
+/// (2 of 4,000 random 64-bit seeds on Secure-v0), so nearly every seed keeps its first draw.
+const START_DRAWS: u64 = 8;
+
+/// The seed of draw `k` of episode `seed` (draw 0 is the seed itself; later ones are decorrelated by
+/// a SplitMix64 step).
+fn draw_seed(seed: u64, k: u64) -> u64 {
+    if k == 0 {
+        return seed;
+    }
+    let mut z = seed.wrapping_add(k.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The physically consistent start state of `stage` for episode `seed`: its first draw whose arms can
+/// be placed without contact (see [`START_DRAWS`]).
 pub(crate) fn initial_state(
     world: &mut World,
     config: &EnvConfig,
     seed: u64,
     stage: Stage,
 ) -> Result<SimState> {
+    for k in 0..START_DRAWS {
+        if let Some(state) = drawn_state(world, config, draw_seed(seed, k), stage)? {
+            return Ok(state);
+        }
+    }
+    Err(Error::InvalidState(format!(
+        "seed {seed}: none of {START_DRAWS} drawn start states of stage {} has a collision-free \
+         placement of the arms",
+        stage.index() + 1
+    )))
+}
+
+/// The start state of `stage` drawn from `seed`, or `None` if an arm cannot be placed on its grasp
+/// without contact.
+fn drawn_state(
+    world: &mut World,
+    config: &EnvConfig,
+    seed: u64,
+    stage: Stage,
+) -> Result<Option<SimState>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let episode = draw_episode(
         &world.model.avatar,
@@ -278,7 +315,7 @@ pub(crate) fn initial_state(
             grasp_orientation()
         };
         let point = state.tube.axis_point(main_arc);
-        solve_arm_onto(
+        if !place_arm(
             world,
             &mut state,
             config,
@@ -287,7 +324,9 @@ pub(crate) fn initial_state(
             orientation,
             false,
             &mut rng,
-        )?;
+        ) {
+            return Ok(None);
+        }
         *state.grasps.slot_mut(Holder::MainGripper) = Some(Grasp {
             offset: nalgebra::Vector3::zeros(),
             arc: main_arc,
@@ -299,7 +338,7 @@ pub(crate) fn initial_state(
     if stage == Stage::Install {
         let arc = left_arc + SECONDARY_GRIPPER_OFFSET;
         let point = state.tube.axis_point(arc);
-        solve_arm_onto(
+        if !place_arm(
             world,
             &mut state,
             config,
@@ -308,7 +347,9 @@ pub(crate) fn initial_state(
             grasp_orientation(),
             true,
             &mut rng,
-        )?;
+        ) {
+            return Ok(None);
+        }
         *state.grasps.slot_mut(Holder::SecondaryGripper) = Some(Grasp {
             offset: nalgebra::Vector3::zeros(),
             arc,
@@ -331,5 +372,5 @@ pub(crate) fn initial_state(
     state.metrics.stage_start_time[stage.index()] = 0.0;
     // The episode's RNG continues from here (a separate stream, so setup attempts never shift it).
     state.rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_5EED_5EED_5EED);
-    Ok(state)
+    Ok(Some(state))
 }

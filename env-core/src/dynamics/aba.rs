@@ -2,7 +2,7 @@
 
 use crate::model::{ArmModel, NQ};
 
-use super::velocity::velocity_pass;
+use super::kinematics::joint_transforms;
 use super::{ArmData, BaseMotion};
 
 /// Joint accelerations `q̈ = (M + diag(armature))⁻¹ (τ − C q̇ − g + Jᵀ f_ext)` for the moving base
@@ -19,15 +19,18 @@ pub fn aba<'a>(
     armature: &[f64; NQ],
     base: &BaseMotion,
 ) -> &'a [f64; NQ] {
-    // Forward pass: velocities, velocity-product accelerations, isolated-body bias forces (the
-    // velocity pass is shared with an RNEA at the same state).
-    velocity_pass(model, data, q, qd, base);
-    data.ia = *data.link_articulated(model);
+    joint_transforms(model, data, q);
+    // Forward pass: velocities, velocity-product accelerations, isolated-body bias forces.
+    let mut v_parent = base.velocity();
     for i in 0..NQ {
-        let pass = &data.velocity;
-        data.c[i] = pass.c[i];
-        data.pa[i] = pass.bias[i].sub(&data.f_ext[i]);
-        data.v[i] = pass.v[i];
+        let mut v = data.x_parent[i].apply_motion(&v_parent);
+        v.ang.z += qd[i];
+        data.c[i] = v.cross_joint_z(qd[i]);
+        let inertia = &model.link_inertia[i];
+        data.ia[i] = inertia.to_articulated();
+        data.pa[i] = v.cross_force(&inertia.mul_motion(&v)).sub(&data.f_ext[i]);
+        data.v[i] = v;
+        v_parent = v;
     }
     // Backward pass: articulated-body inertias and bias forces.
     for i in (0..NQ).rev() {

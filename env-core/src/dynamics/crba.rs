@@ -11,7 +11,9 @@ use super::ArmData;
 /// propagation of `F = Iᶜ S` toward the base.
 pub fn crba(model: &ArmModel, data: &mut ArmData, q: &[f64; NQ]) {
     joint_transforms(model, data, q);
-    data.ic = *data.link_articulated(model);
+    for i in 0..NQ {
+        data.ic[i] = model.link_inertia[i].to_articulated();
+    }
     for i in (1..NQ).rev() {
         let child = data.ic[i].transformed_to_parent(&data.x_parent[i]);
         data.ic[i - 1].add_assign(&child);

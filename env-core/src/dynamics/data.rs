@@ -2,10 +2,8 @@
 
 use nalgebra::{Isometry3, Matrix3, SMatrix, Vector3};
 
-use crate::math::{ArticulatedInertia, Force, Inertia, Motion, Transform};
+use crate::math::{ArticulatedInertia, Force, Motion, Transform};
 use crate::model::{ArmModel, NQ};
-
-use super::velocity::VelocityPass;
 
 /// Scratch pad and results of the arm algorithms. Link index `i` in `0..NQ` is the link moved by
 /// joint `i` (shoulder_link … bracelet_link); the base link has no entry except in the pose arrays.
@@ -56,17 +54,11 @@ pub struct ArmData {
     pub(crate) transforms_q: [f64; NQ],
     /// `(sin qᵢ, cos qᵢ)` of `transforms_q`.
     pub(crate) joint_sin_cos: [(f64, f64); NQ],
-    /// The velocity pass RNEA and ABA share (keyed by its inputs).
-    pub(crate) velocity: VelocityPass,
-    /// `model.link_inertia` as articulated inertias, ABA's starting point (a model constant).
-    link_articulated: [ArticulatedInertia; NQ],
-    /// The link inertias `link_articulated` was computed from.
-    link_articulated_from: [Inertia; NQ],
 }
 
 impl ArmData {
     /// Buffers for `model` (all zero).
-    pub fn new(model: &ArmModel) -> Self {
+    pub fn new(_model: &ArmModel) -> Self {
         Self {
             x_parent: [Transform::default(); NQ],
             base_r_link: [Matrix3::identity(); NQ + 1],
@@ -89,21 +81,7 @@ impl ArmData {
             qdd: [0.0; NQ],
             transforms_q: [f64::NAN; NQ],
             joint_sin_cos: [(0.0, 1.0); NQ],
-            velocity: VelocityPass::default(),
-            link_articulated: model.link_inertia.map(|i| i.to_articulated()),
-            link_articulated_from: model.link_inertia,
         }
-    }
-
-    /// `model.link_inertia` as articulated inertias: computed once, again only if the model's
-    /// inertias differ (bit for bit) from those of the last call.
-    #[inline]
-    pub(crate) fn link_articulated(&mut self, model: &ArmModel) -> &[ArticulatedInertia; NQ] {
-        if !same_bits(&self.link_articulated_from, &model.link_inertia) {
-            self.link_articulated = model.link_inertia.map(|i| i.to_articulated());
-            self.link_articulated_from = model.link_inertia;
-        }
-        &self.link_articulated
     }
 
     /// Sets the external wrench on the last link (bracelet) from a force `force` (N) applied at
@@ -130,20 +108,4 @@ impl ArmData {
     pub fn clear_external(&mut self) {
         self.f_ext = [Force::zero(); NQ];
     }
-}
-
-/// Whether two sets of link inertias are equal bit for bit (`-0.0` and `0.0` differ). Branch-free
-/// over all 13 numbers of each link: this runs at every ABA and must cost far less than recomputing.
-fn same_bits(a: &[Inertia; NQ], b: &[Inertia; NQ]) -> bool {
-    let mut same = true;
-    for (x, y) in a.iter().zip(b) {
-        same &= x.mass.to_bits() == y.mass.to_bits();
-        for k in 0..3 {
-            same &= x.com[k].to_bits() == y.com[k].to_bits();
-        }
-        for k in 0..9 {
-            same &= x.inertia_com[k].to_bits() == y.inertia_com[k].to_bits();
-        }
-    }
-    same
 }

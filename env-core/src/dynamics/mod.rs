@@ -14,7 +14,6 @@ pub mod jacobian;
 pub mod kinematics;
 pub mod rnea;
 pub mod step;
-mod velocity;
 
 pub use aba::aba;
 pub use base::BaseMotion;

@@ -2,7 +2,7 @@
 
 use crate::model::{ArmModel, NQ};
 
-use super::velocity::velocity_pass;
+use super::kinematics::joint_transforms;
 use super::{ArmData, BaseMotion};
 
 /// Joint torques `τ = M(q) q̈ + C(q, q̇) q̇ + g(q) − Jᵀ f_ext` for the moving base `base`.
@@ -17,19 +17,25 @@ pub fn rnea<'a>(
     qdd: &[f64; NQ],
     base: &BaseMotion,
 ) -> &'a [f64; NQ] {
-    // Forward pass: velocities and their bias terms shared with ABA, then accelerations and forces.
-    velocity_pass(model, data, q, qd, base);
+    joint_transforms(model, data, q);
+    // Forward pass.
+    let mut v_parent = base.velocity();
     let mut a_parent = base.root_acceleration();
     for i in 0..NQ {
-        let pass = &data.velocity;
-        let mut a = data.x_parent[i].apply_motion(&a_parent).add(&pass.c[i]);
+        let x = &data.x_parent[i];
+        let mut v = x.apply_motion(&v_parent);
+        v.ang.z += qd[i];
+        let mut a = x.apply_motion(&a_parent).add(&v.cross_joint_z(qd[i]));
         a.ang.z += qdd[i];
-        data.f[i] = model.link_inertia[i]
+        let inertia = &model.link_inertia[i];
+        let h = inertia.mul_motion(&v);
+        data.f[i] = inertia
             .mul_motion(&a)
-            .add(&pass.bias[i])
+            .add(&v.cross_force(&h))
             .sub(&data.f_ext[i]);
-        data.v[i] = pass.v[i];
+        data.v[i] = v;
         data.a[i] = a;
+        v_parent = v;
         a_parent = a;
     }
     // Backward pass.

@@ -1,18 +1,15 @@
 //! N environments of one configuration stepped in parallel on a dedicated rayon pool (the vector env's
 //! core, docs/architecture.md).
 //!
-//! The batch owns its envs and, for `threads > 1`, a `ThreadPool` of `threads - 1` workers: in a step the
-//! calling thread and the workers take envs one at a time from a shared queue until none is left, so one
-//! thread never hands off (no wake-up latency), the caller is one of the `threads`, and a late or
-//! preempted worker steps fewer envs instead of delaying the step.
+//! The batch owns its envs and, for `threads > 1`, a `ThreadPool` of `threads - 1` workers: a step splits
+//! the envs into `threads` contiguous chunks, steps the first on the calling thread and the others on the
+//! workers, so one thread never hands off (no wake-up latency) and the caller is one of the `threads`.
 //! `step` validates the whole batch first
 //! (shapes, non-finite actions, envs that need a reset), so on error nothing has been stepped, then steps
 //! every env in parallel writing into caller-owned, row-major buffers. Env `i` is seeded with `seed + i`
 //! and depends on nothing else, so its trajectory is the same for every batch size and thread count.
 //! Autoreset is left to the caller ([`BatchEnv::reset_one`]); each env keeps the [`StepInfo`] of its
 //! last reset or step ([`Env::info`]) for info dicts.
-
-use std::sync::{Mutex, PoisonError};
 
 use rayon::ThreadPool;
 
@@ -156,7 +153,7 @@ impl BatchEnv {
     /// The first (lowest-index) reset error.
     pub fn reset_all_with(&mut self, seed: u64, options: ResetOptions) -> Result<()> {
         let mut items: Vec<(usize, &mut Env)> = self.envs.iter_mut().enumerate().collect();
-        run_items(self.pool.as_ref(), &mut items, |(i, env)| {
+        run_chunks(self.pool.as_ref(), &mut items, |(i, env)| {
             env.reset(seed.wrapping_add(*i as u64), options).map(|_| ())
         })
     }
@@ -321,7 +318,7 @@ impl BatchEnv {
                 },
             )
             .collect();
-        run_items(self.pool.as_ref(), &mut items, |item| {
+        run_chunks(self.pool.as_ref(), &mut items, |item| {
             let r = item.env.step(item.action)?;
             item.obs.copy_from_slice(item.env.observation());
             *item.reward = r.reward;
@@ -342,54 +339,30 @@ struct StepItem<'a> {
     truncated: &'a mut bool,
 }
 
-/// Runs `work` on every item, on the calling thread and `pool`'s workers (none: all on the calling
-/// thread), and returns the lowest-index error (every item is worked on, whatever fails).
-///
-/// Threads claim items one at a time from a shared queue rather than owning fixed chunks: a worker
-/// that wakes late, or a thread the OS preempts, does fewer items instead of holding up the step,
-/// and the caller never waits for a worker that has not started. Which thread works on an item does
-/// not change its result (every env depends on itself alone).
-fn run_items<T: Send>(
+/// Runs `work` on every item, split into contiguous chunks, one per thread: the first chunk on the
+/// calling thread, the others on `pool`'s workers (none: all on the calling thread). Every chunk runs to
+/// its first error; the lowest-index error is returned.
+fn run_chunks<T: Send>(
     pool: Option<&ThreadPool>,
     items: &mut [T],
     work: impl Fn(&mut T) -> Result<()> + Sync,
 ) -> Result<()> {
+    let run = |chunk: &mut [T]| chunk.iter_mut().try_for_each(&work);
+    let threads = pool.map_or(1, |p| p.current_num_threads() + 1);
     let Some(pool) = pool.filter(|_| items.len() > 1) else {
-        // One thread: in order, each item's error kept only if it is the first.
-        let mut first = Ok(());
-        for item in items.iter_mut() {
-            let r = work(item);
-            if first.is_ok() {
-                first = r;
-            }
-        }
-        return first;
+        return run(items);
     };
-    let helpers = pool.current_num_threads().min(items.len() - 1);
-    let queue = Mutex::new(items.iter_mut().enumerate());
-    let first_error: Mutex<Option<(usize, Error)>> = Mutex::new(None);
-    let drain = || loop {
-        // The guard is dropped at the end of this statement: the item is worked on unlocked.
-        let next = queue.lock().unwrap_or_else(PoisonError::into_inner).next();
-        let Some((i, item)) = next else { break };
-        if let Err(e) = work(item) {
-            let mut slot = first_error.lock().unwrap_or_else(PoisonError::into_inner);
-            if slot.as_ref().is_none_or(|(j, _)| i < *j) {
-                *slot = Some((i, e));
-            }
+    let size = items.len().div_ceil(threads);
+    let mut chunks = items.chunks_mut(size);
+    let first = chunks.next().unwrap_or_default();
+    let mut results: Vec<(&mut [T], Result<()>)> = chunks.map(|c| (c, Ok(()))).collect();
+    let first_result = pool.in_place_scope(|scope| {
+        for (chunk, result) in &mut results {
+            let run = &run;
+            scope.spawn(move |_| *result = run(chunk));
         }
-    };
-    pool.in_place_scope(|scope| {
-        for _ in 0..helpers {
-            scope.spawn(|_| drain());
-        }
-        drain();
+        run(first)
     });
-    match first_error
-        .into_inner()
-        .unwrap_or_else(PoisonError::into_inner)
-    {
-        Some((_, e)) => Err(e),
-        None => Ok(()),
-    }
+    first_result?;
+    results.into_iter().try_for_each(|(_, r)| r)
 }

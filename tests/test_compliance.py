@@ -109,3 +109,25 @@ def test_a_restored_episode_continues_identically() -> None:
 def test_the_same_seed_gives_the_same_episode() -> None:
     make = lambda: gym.make("srl_gym/Trace-v0", compliance="admittance", perturbation=PUSHES)  # noqa: E731
     assert _expert_run(make(), 80, seed=4) == _expert_run(make(), 80, seed=4)
+
+
+def test_cli_evaluate_with_compliance_records_it(tmp_path) -> None:
+    """``srl-gym evaluate --compliance`` runs the env with it (a preset or a JSON object of fields) and
+    records it in the summary; a bad value raises before any episode, naming the option."""
+    import json
+
+    from srl_gym import evaluate
+    from srl_gym.cli import main
+
+    out = tmp_path / "eval.json"
+    argv = ["evaluate", "--policy", "zero", "--env", "srl_gym/Reach-v0", "--episodes", "1", "--seed", "3"]
+    assert main([*argv, "--compliance", '{"stiffness": 300}', "--json", str(out)]) == 0
+    summary = json.loads(out.read_text())["summary"]
+    assert summary["compliance"] == {"stiffness": 300}
+    assert main([*argv, "--json", str(out)]) == 0
+    assert "compliance" not in json.loads(out.read_text())["summary"]
+    assert evaluate.compliance_arg("admittance") == "admittance"
+    with pytest.raises(ValueError, match="--compliance"):
+        evaluate.compliance_arg("{not json")
+    with pytest.raises(ValueError, match="compliance"):
+        main([*argv, "--compliance", "springy"])

@@ -48,6 +48,8 @@ def _evaluate(args: argparse.Namespace) -> int:
     kwargs = {} if perturbation is None else {"perturbation": perturbation}
     if args.control_mode is not None:
         kwargs["control_mode"] = args.control_mode
+    if (compliance := evaluate.compliance_arg(args.compliance)) is not None:
+        kwargs["compliance"] = compliance
     if args.ray:
         from srl_gym import cluster
 
@@ -152,6 +154,10 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--perturbation", help="perturbation preset: none | mild | harsh (docs/perturbations.md)")
     ev.add_argument("--perturbation-json", help="perturbation fields as a JSON object, over the preset")
     ev.add_argument("--perturb", action="append", metavar="FIELD=VALUE", help="one field (repeat)")
+    ev.add_argument(
+        "--compliance",
+        help="compliance preset (none | admittance) or a JSON object of fields (docs/compliance.md)",
+    )
     ev.set_defaults(func=_evaluate)
 
     rb = commands.add_parser("robustness", help="sweep perturbations one family at a time: JSON + plot")

@@ -132,7 +132,12 @@ def evaluate(
         refs = [task.remote(name, model_ref, env_id, piece, seed, env_kwargs) for piece in pieces]
         rows = [row for chunk in ray.get(refs) for row in chunk]
     summary = local.summarize(
-        policy, env_id, rows, env_kwargs.get("perturbation"), env_kwargs.get("control_mode")
+        policy,
+        env_id,
+        rows,
+        env_kwargs.get("perturbation"),
+        env_kwargs.get("control_mode"),
+        env_kwargs.get("compliance"),
     )
     return {"summary": summary, "episodes": rows}
 

@@ -121,6 +121,20 @@ def perturbation_arg(preset: str | None, fields_json: str | None, fields: list[s
     return {"preset": preset or "none", **over}
 
 
+def compliance_arg(value: str | None) -> Any:
+    """The env's ``compliance`` from ``--compliance``: a preset name (``none`` | ``admittance``) or a JSON
+    object of fields over ``admittance`` (docs/compliance.md); ``None`` when not given."""
+    if value is None or not value.lstrip().startswith("{"):
+        return value
+    try:
+        parsed = json.loads(value)
+    except json.JSONDecodeError as e:
+        raise ValueError(f"--compliance must be a preset name or a JSON object of fields: {e}") from None
+    if not isinstance(parsed, dict):
+        raise ValueError(f"--compliance must be a preset name or a JSON object of fields, got {parsed!r}")
+    return parsed
+
+
 def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwargs: Any) -> dict[str, Any]:
     """Runs ``episodes`` episodes, seeds ``seed .. seed + episodes − 1``; per-episode rows and a summary.
     A model zip that names its ``control_mode`` (:func:`control_mode_of`) runs in it unless
@@ -128,7 +142,14 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
     if "control_mode" not in env_kwargs and (mode := control_mode_of(policy)) is not None:
         env_kwargs = {**env_kwargs, "control_mode": mode}
     rows = evaluate_seeds(policy, env_id, [seed + k for k in range(episodes)], seed, **env_kwargs)
-    summary = summarize(policy, env_id, rows, env_kwargs.get("perturbation"), env_kwargs.get("control_mode"))
+    summary = summarize(
+        policy,
+        env_id,
+        rows,
+        env_kwargs.get("perturbation"),
+        env_kwargs.get("control_mode"),
+        env_kwargs.get("compliance"),
+    )
     return {"summary": summary, "episodes": rows}
 
 
@@ -187,8 +208,10 @@ def summarize(
     rows: list[dict[str, Any]],
     perturbation: Any = None,
     control_mode: str | None = None,
+    compliance: Any = None,
 ) -> dict[str, Any]:
-    """The summary of :func:`evaluate` over per-episode rows."""
+    """The summary of :func:`evaluate` over per-episode rows (``compliance`` is recorded only where the
+    env was given one, so summaries without it keep their keys)."""
     arr = lambda k: np.array([r[k] for r in rows], dtype=float)  # noqa: E731
     track = arr("max_tracking_error_yz_m")
     summary = {
@@ -197,6 +220,7 @@ def summarize(
         "episodes": len(rows),
         "perturbation": perturbation or "none",
         "control_mode": control_mode or "joint_delta",
+        **({} if compliance is None else {"compliance": compliance}),
         "success_rate": float(arr("success").mean()),
         "return_mean": float(arr("return").mean()),
         "return_std": float(arr("return").std()),

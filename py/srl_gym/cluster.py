@@ -131,15 +131,7 @@ def evaluate(
         model_ref = ray.put(model)
         refs = [task.remote(name, model_ref, env_id, piece, seed, env_kwargs) for piece in pieces]
         rows = [row for chunk in ray.get(refs) for row in chunk]
-    summary = local.summarize(
-        policy,
-        env_id,
-        rows,
-        env_kwargs.get("perturbation"),
-        env_kwargs.get("control_mode"),
-        env_kwargs.get("compliance"),
-    )
-    return {"summary": summary, "episodes": rows}
+    return {"summary": local.summary_for(policy, env_id, rows, env_kwargs), "episodes": rows}
 
 
 def _collect_chunk(env_id: str, control_mode: str, seeds: list[int]) -> list[tuple[Any, bool]]:

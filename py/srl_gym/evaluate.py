@@ -142,15 +142,7 @@ def evaluate(policy: str, env_id: str, episodes: int, seed: int = 0, **env_kwarg
     if "control_mode" not in env_kwargs and (mode := control_mode_of(policy)) is not None:
         env_kwargs = {**env_kwargs, "control_mode": mode}
     rows = evaluate_seeds(policy, env_id, [seed + k for k in range(episodes)], seed, **env_kwargs)
-    summary = summarize(
-        policy,
-        env_id,
-        rows,
-        env_kwargs.get("perturbation"),
-        env_kwargs.get("control_mode"),
-        env_kwargs.get("compliance"),
-    )
-    return {"summary": summary, "episodes": rows}
+    return {"summary": summary_for(policy, env_id, rows, env_kwargs), "episodes": rows}
 
 
 def evaluate_seeds(
@@ -200,6 +192,20 @@ def evaluate_seeds(
         )
     env.close()
     return rows
+
+
+def summary_for(
+    policy: str, env_id: str, rows: list[dict[str, Any]], env_kwargs: dict[str, Any]
+) -> dict[str, Any]:
+    """:func:`summarize` with the perturbation, control mode and compliance of the env's keywords."""
+    return summarize(
+        policy,
+        env_id,
+        rows,
+        env_kwargs.get("perturbation"),
+        env_kwargs.get("control_mode"),
+        env_kwargs.get("compliance"),
+    )
 
 
 def summarize(

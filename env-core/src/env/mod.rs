@@ -30,6 +30,7 @@ mod info;
 mod model;
 pub mod observation;
 pub mod perturbation;
+mod preset_keyword;
 pub(crate) mod reset;
 mod reward;
 pub mod script;

@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::env::preset_keyword::PresetKeyword;
 use crate::error::{Error, Result};
 use crate::task::Stage;
 
@@ -209,78 +210,25 @@ fn array_of(v: &serde_json::Value, len: usize, kind: fn(&serde_json::Value) -> b
 /// [`Error::InvalidOption`] for an unknown preset or field, a non-string preset, a field of the wrong
 /// type, or a value that is neither a preset name nor an object.
 pub fn expand_compliance(overrides: &mut serde_json::Value) -> Result<()> {
-    let Some(slot) = overrides.get_mut("compliance") else {
-        return Ok(());
+    let keyword = PresetKeyword {
+        key: "compliance",
+        default_preset: "admittance",
+        presets: Compliance::PRESETS,
+        preset: Compliance::preset,
     };
-    let (name, fields) = match slot {
-        serde_json::Value::String(s) => (s.clone(), serde_json::Map::new()),
-        serde_json::Value::Object(map) => {
-            let mut fields = map.clone();
-            let name = match fields.remove("preset") {
-                None => "admittance".to_string(),
-                Some(serde_json::Value::String(s)) => s,
-                Some(other) => {
-                    return Err(Error::InvalidOption {
-                        name: "compliance.preset".into(),
-                        value: other.to_string(),
-                        allowed: Compliance::PRESETS.into(),
-                    })
-                }
-            };
-            (name, fields)
-        }
-        other => {
-            return Err(Error::InvalidOption {
-                name: "compliance".into(),
-                value: other.to_string(),
-                allowed: format!(
-                    "a preset name ({}) or an object of fields",
-                    Compliance::PRESETS
-                ),
-            })
-        }
-    };
-    let preset = Compliance::preset(&name)?;
-    let mut base = match serde_json::to_value(preset) {
-        Ok(serde_json::Value::Object(map)) => map,
-        _ => serde_json::Map::new(),
-    };
-    for (k, v) in fields {
-        let Some(default) = base.get(&k) else {
-            let mut allowed: Vec<&str> = base.keys().map(|s| s.as_str()).collect();
-            allowed.push("preset");
-            allowed.sort_unstable();
-            return Err(Error::InvalidOption {
-                name: format!("compliance.{k}"),
-                value: "(unknown option)".into(),
-                allowed: allowed.join(", "),
-            });
-        };
-        // Name the field (not the whole config) when a value has the wrong type.
-        let expected = match default {
-            serde_json::Value::Bool(_) => v.is_boolean().then_some(()).ok_or("true or false"),
-            serde_json::Value::Number(_) => v.is_number().then_some(()).ok_or("a number"),
-            serde_json::Value::String(_) => v
-                .as_str()
-                .is_some_and(|s| ["main", "secondary", "both"].contains(&s))
-                .then_some(())
-                .ok_or("\"main\", \"secondary\" or \"both\""),
-            _ if k == "axes" => array_of(&v, 3, serde_json::Value::is_boolean)
-                .then_some(())
-                .ok_or("[x, y, z] flags (true or false)"),
-            _ => array_of(&v, 2, serde_json::Value::is_u64)
-                .then_some(())
-                .ok_or("[first, last] stage numbers (integers)"),
-        };
-        if let Err(allowed) = expected {
-            return Err(Error::InvalidOption {
-                name: format!("compliance.{k}"),
-                value: v.to_string(),
-                allowed: allowed.into(),
-            });
-        }
-        base.insert(k, v);
-    }
-    *slot = serde_json::Value::Object(base);
-    Ok(())
+    keyword.expand(overrides, |k, default, v| match default {
+        serde_json::Value::Bool(_) => v.is_boolean().then_some(()).ok_or("true or false"),
+        serde_json::Value::Number(_) => v.is_number().then_some(()).ok_or("a number"),
+        serde_json::Value::String(_) => v
+            .as_str()
+            .is_some_and(|s| ["main", "secondary", "both"].contains(&s))
+            .then_some(())
+            .ok_or("\"main\", \"secondary\" or \"both\""),
+        _ if k == "axes" => array_of(v, 3, serde_json::Value::is_boolean)
+            .then_some(())
+            .ok_or("[x, y, z] flags (true or false)"),
+        _ => array_of(v, 2, serde_json::Value::is_u64)
+            .then_some(())
+            .ok_or("[first, last] stage numbers (integers)"),
+    })
 }

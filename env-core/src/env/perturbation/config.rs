@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::env::preset_keyword::PresetKeyword;
 use crate::error::{Error, Result};
 
 /// Longest latency of the mocap stream or of the actions (env steps).
@@ -297,65 +298,21 @@ fn invalid(field: &str, value: String, allowed: String) -> Error {
 /// [`Error::InvalidOption`] for an unknown preset, a non-string preset or a value that is neither a
 /// preset name nor an object.
 pub fn expand_preset(overrides: &mut serde_json::Value) -> Result<()> {
-    let Some(slot) = overrides.get_mut("perturbation") else {
-        return Ok(());
+    let keyword = PresetKeyword {
+        key: "perturbation",
+        default_preset: "none",
+        presets: Perturbation::PRESETS,
+        preset: Perturbation::preset,
     };
-    let (name, fields) = match slot {
-        serde_json::Value::String(s) => (s.clone(), serde_json::Map::new()),
-        serde_json::Value::Object(map) => {
-            let mut fields = map.clone();
-            let name = match fields.remove("preset") {
-                None => "none".to_string(),
-                Some(serde_json::Value::String(s)) => s,
-                Some(other) => {
-                    return Err(Error::InvalidOption {
-                        name: "perturbation.preset".into(),
-                        value: other.to_string(),
-                        allowed: Perturbation::PRESETS.into(),
-                    })
-                }
-            };
-            (name, fields)
+    // Counts must be whole non-negative numbers, the rest numbers.
+    keyword.expand(overrides, |_, default, v| {
+        let whole = default.is_u64();
+        if v.is_u64() || (!whole && v.is_number()) {
+            Ok(())
+        } else if whole {
+            Err("an integer >= 0")
+        } else {
+            Err("a number")
         }
-        other => {
-            return Err(Error::InvalidOption {
-                name: "perturbation".into(),
-                value: other.to_string(),
-                allowed: format!(
-                    "a preset name ({}) or an object of fields",
-                    Perturbation::PRESETS
-                ),
-            })
-        }
-    };
-    let preset = Perturbation::preset(&name)?;
-    let mut base = match serde_json::to_value(preset) {
-        Ok(serde_json::Value::Object(map)) => map,
-        _ => serde_json::Map::new(),
-    };
-    for (k, v) in fields {
-        if !base.contains_key(&k) {
-            let mut allowed: Vec<&str> = base.keys().map(|s| s.as_str()).collect();
-            allowed.push("preset");
-            allowed.sort_unstable();
-            return Err(Error::InvalidOption {
-                name: format!("perturbation.{k}"),
-                value: "(unknown option)".into(),
-                allowed: allowed.join(", "),
-            });
-        }
-        // Counts must be whole non-negative numbers, the rest numbers: name the field, not the config.
-        let whole = base.get(&k).is_some_and(|d| d.is_u64());
-        if !(v.is_u64() || (!whole && v.is_number())) {
-            let kind = if whole { "an integer >= 0" } else { "a number" };
-            return Err(Error::InvalidOption {
-                name: format!("perturbation.{k}"),
-                value: v.to_string(),
-                allowed: kind.into(),
-            });
-        }
-        base.insert(k, v);
-    }
-    *slot = serde_json::Value::Object(base);
-    Ok(())
+    })
 }

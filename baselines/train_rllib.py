@@ -30,15 +30,7 @@ def build_config(args: argparse.Namespace) -> Any:
     config = srl_gym.rllib.batch_env(
         PPOConfig(), args.env, num_envs=args.envs_per_runner, threads=args.threads, env_config=env_config
     )
-    training = {
-        k: v
-        for k, v in (
-            ("train_batch_size_per_learner", args.train_batch),
-            ("minibatch_size", args.minibatch),
-            ("num_epochs", args.epochs),
-        )
-        if v is not None
-    }
+    training = srl_gym.rllib.ppo_training(args.train_batch, args.minibatch, args.epochs)
     return (
         config.env_runners(num_env_runners=args.runners)
         .learners(num_learners=args.learners, num_gpus_per_learner=args.gpus_per_learner)

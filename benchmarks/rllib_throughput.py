@@ -143,6 +143,8 @@ def main(argv: list[str] | None = None) -> int:
     import ray
     import torch
 
+    import srl_gym.rllib
+
     torch.set_num_threads(args.learner_threads)
     load_before = os.getloadavg()
     rows: list[dict[str, Any]] = []
@@ -151,15 +153,7 @@ def main(argv: list[str] | None = None) -> int:
         row = {"name": "batch env alone", "runners": 1, "envs_per_runner": n, "env_steps_per_s": rate}
         rows.append({**row, "load_1min": os.getloadavg()[0]})
         print(f"batch env alone   N={n:3d}            {rate:10,.0f} env-steps/s")
-    training = {
-        k: v
-        for k, v in (
-            ("train_batch_size_per_learner", args.train_batch),
-            ("minibatch_size", args.minibatch),
-            ("num_epochs", args.epochs),
-        )
-        if v is not None
-    }
+    training = srl_gym.rllib.ppo_training(args.train_batch, args.minibatch, args.epochs)
     ray.init(num_cpus=max(args.runners), include_dashboard=False, log_to_driver=False)
     try:
         for r in args.runners:

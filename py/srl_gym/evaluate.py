@@ -99,15 +99,7 @@ def perturbation_arg(preset: str | None, fields_json: str | None, fields: list[s
     """The env's ``perturbation`` from ``--perturbation PRESET``, ``--perturbation-json '{...}'`` and
     ``--perturb key=value`` (repeatable): the preset name alone, or a dict of the fields over it;
     ``None`` when nothing is given. A malformed field raises ``ValueError``."""
-    over: dict[str, Any] = {}
-    if fields_json:
-        try:
-            parsed = json.loads(fields_json)
-        except json.JSONDecodeError as e:
-            raise ValueError(f"--perturbation-json must be a JSON object of fields: {e}") from None
-        if not isinstance(parsed, dict):
-            raise ValueError(f"--perturbation-json must be a JSON object of fields, got {parsed!r}")
-        over.update(parsed)
+    over: dict[str, Any] = _json_fields(fields_json, "--perturbation-json must be") if fields_json else {}
     for item in fields or []:
         key, sep, value = item.partition("=")
         if not sep or not key:
@@ -126,12 +118,17 @@ def compliance_arg(value: str | None) -> Any:
     object of fields over ``admittance`` (docs/compliance.md); ``None`` when not given."""
     if value is None or not value.lstrip().startswith("{"):
         return value
+    return _json_fields(value, "--compliance must be a preset name or")
+
+
+def _json_fields(text: str, must_be: str) -> dict[str, Any]:
+    """``text`` parsed as a JSON object of fields, else ``ValueError("<must_be> a JSON object ...")``."""
     try:
-        parsed = json.loads(value)
+        parsed = json.loads(text)
     except json.JSONDecodeError as e:
-        raise ValueError(f"--compliance must be a preset name or a JSON object of fields: {e}") from None
+        raise ValueError(f"{must_be} a JSON object of fields: {e}") from None
     if not isinstance(parsed, dict):
-        raise ValueError(f"--compliance must be a preset name or a JSON object of fields, got {parsed!r}")
+        raise ValueError(f"{must_be} a JSON object of fields, got {parsed!r}")
     return parsed
 
 

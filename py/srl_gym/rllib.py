@@ -105,6 +105,15 @@ def register(env_ids: Iterable[str] | None = None) -> list[str]:
     return ids
 
 
+def ppo_training(
+    train_batch: int | None = None, minibatch: int | None = None, epochs: int | None = None
+) -> dict[str, Any]:
+    """The keywords of PPO's ``config.training(...)`` for the given batch size per learner, minibatch size
+    and epochs, leaving out those that are ``None`` (RLlib's defaults stand)."""
+    options = {"train_batch_size_per_learner": train_batch, "minibatch_size": minibatch, "num_epochs": epochs}
+    return {k: v for k, v in options.items() if v is not None}
+
+
 def batch_env(
     config: Any,
     env_id: str,

@@ -288,16 +288,14 @@ fn arm_control_torque(
             &model.arm, arm_data, &joints.q, &joints.qd, &[0.0; NQ], base,
         )
     });
-    let (target, rate) = match (config.control_mode, state.ee_goal) {
+    let (mut target, mut rate) = match (config.control_mode, state.ee_goal) {
         (ControlMode::EeDelta, Some(goals)) => ee_target(model, state, config, arm, &goals[arm]),
         _ => ramped_target(state, config, arm),
     };
-    let (mut target, mut rate) = (target, rate);
-    let tool = world_from_base * Point3::from(arm_data.base_from_tool.translation.vector);
     compliance::yield_target(
         &model.arm,
         world_from_base,
-        &tool,
+        &arm_data.base_from_tool,
         config,
         state,
         arm,

@@ -179,7 +179,7 @@ fn dls_position_step(frames: &ArmFrames, t: &Vector3<f64>) -> [f64; NQ] {
 pub(crate) fn yield_target(
     arm_model: &ArmModel,
     world_from_base: &Isometry3<f64>,
-    tool: &Point3<f64>,
+    base_from_tool: &Isometry3<f64>,
     config: &EnvConfig,
     state: &mut SimState,
     arm: usize,
@@ -191,7 +191,8 @@ pub(crate) fn yield_target(
         return;
     }
     let measured = yield_force(c, state, arm);
-    let bound = offset_bound(c, state, arm, tool);
+    let tool = world_from_base * Point3::from(base_from_tool.translation.vector);
+    let bound = offset_bound(c, state, arm, &tool);
     let Some(cs) = state.compliance.as_mut() else {
         return;
     };

@@ -18,7 +18,9 @@ The config (JSON) holds ``env``, ``control_mode``, ``algo`` (``"bc"``: one round
 After every round the learner alone (deterministic) is run on ``val_episodes`` validation seeds
 ``val_seed …`` (5000 by default: disjoint from the training seeds and from the evaluation seeds ≥ 10000);
 the model with the best validation success (then the lowest worst tracing error; ties: the later round) is
-``best_model.zip``.
+``best_model.zip``. With ``selection_episodes`` in the config, that model and the last round's are then
+run on as many further validation seeds (after the per-round ones) and the better one becomes
+``best_model.zip`` (``train.json``'s ``selection`` records both).
 Writes into ``--out``: ``config.json``, ``progress.csv`` (one row per round: ``timesteps`` = labelled
 env steps so far, wall_s, ``success_rate`` / ``mean_return`` of the validation episodes, round, beta,
 dataset size, the mixture's success, validation worst tracing error and furthest stage, loss),
@@ -74,6 +76,22 @@ def validate(model: Any, env_id: str, mode: str, episodes: int, seed: int, optio
     }
 
 
+def select_model(out: Path, cfg: dict[str, Any], env_id: str, mode: str, seed: int, options: Any) -> dict:
+    """The best round's model against the last round's, on ``selection_episodes`` further validation
+    seeds from ``seed`` (ten validation seeds per round rank rounds coarsely: one episode is 10 %):
+    the higher success wins, then the lower worst tracing error, then the last round (more data)."""
+    from stable_baselines3 import PPO
+
+    episodes = int(cfg["selection_episodes"])
+    scores = {}
+    for name in ("best", "final"):
+        v = validate(PPO.load(out / f"{name}_model.zip", device="cpu"), env_id, mode, episodes, seed, options)
+        err = v["val_max_tracking_error_yz_m"]
+        scores[name] = {**v, "score": [v["val_success_rate"], -(err if err is not None else 1.0)]}
+    picked = "best" if scores["best"]["score"] > scores["final"]["score"] else "final"
+    return {"seeds": [seed, seed + episodes - 1], "picked": picked, **scores}
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--config", required=True)
@@ -121,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
             model.save(out / "bc_model.zip")
             bc_record.update(wall_s=wall_train, samples=samples)
         if not best or score >= best["score"]:  # ties: the later round, trained on more data
-            best = {"score": score, "round": record["round"]}
+            best = {"score": score, "round": record["round"], "wall_s": wall_train, "samples": samples}
             model.save(out / "best_model.zip")
         rows.append(
             {
@@ -157,10 +175,17 @@ def main(argv: list[str] | None = None) -> int:
         reset_options=training_options,
         memoryless_stages=cfg.get("memoryless_stages", ()),
         epochs_per_round=float(cfg.get("epochs_per_round", 0.0)),
+        expert_options=cfg.get("expert_options"),
         **cfg.get("bc", {}),
     )
     wall = time.perf_counter() - t0
     result.model.save(out / "final_model.zip")
+    selection = None
+    if int(cfg.get("selection_episodes", 0)) > 0 and best["round"] != rows[-1]["round"]:
+        selection = select_model(out, cfg, env_id, mode, val_seed + val_episodes, options)
+        if selection["picked"] == "final":
+            best = {"round": rows[-1]["round"], "wall_s": wall, "samples": samples}
+            (out / "best_model.zip").write_bytes((out / "final_model.zip").read_bytes())
     with open(out / "progress.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
@@ -176,6 +201,9 @@ def main(argv: list[str] | None = None) -> int:
         "samples": samples,
         "labelled_samples": len(result.observations),
         "best_round": best["round"],
+        "best_round_wall_s": best["wall_s"],
+        "best_round_samples": best["samples"],
+        "selection": selection,
         # the BC model (round 0): its own wall time and samples, for the table's BC row
         "bc": bc_record or None,
         "load_average_start_end": [load0, os.getloadavg()[0]],

@@ -115,6 +115,17 @@ def test_dagger_then_bc_ppo_warm_start_smoke(tmp_path: Path) -> None:
     assert int(rows[1]["timesteps"]) == train["samples"] and (dagger / "best_model.zip").exists()
     # round 0 (beta 1, pure expert data) is kept as the BC model, with its own samples
     assert (dagger / "bc_model.zip").exists() and train["bc"]["samples"] == int(rows[0]["timesteps"])
+    # the final selection between the best round's model and the last round's, on further seeds
+    sys.path.insert(0, str(BASELINES))
+    try:
+        import imitate
+    finally:
+        sys.path.remove(str(BASELINES))
+    picked = imitate.select_model(
+        dagger, {"selection_episodes": 1}, "srl_gym/Reach-v0", "joint_delta", 5001, None
+    )
+    assert picked["picked"] in ("best", "final") and picked["seeds"] == [5001, 5001]
+    assert set(picked["best"]) >= {"val_success_rate", "score"} and len(picked["final"]["score"]) == 2
 
     cfg = json.loads((BASELINES / "configs" / "ppo_tiny.json").read_text())
     cfg |= {"init_from": str(dagger / "final_model.zip"), "init_log_std": -3.0, "value_warmup_steps": 512}

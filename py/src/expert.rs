@@ -35,24 +35,38 @@ pub struct Expert {
 
 #[pymethods]
 impl Expert {
-    /// An expert for the environment `task` built with the config overrides `overrides_json`.
+    /// An expert for the environment `task` built with the config overrides `overrides_json`;
+    /// `options` sets numeric expert settings by name (`ExpertOptions::set`).
     #[new]
-    #[pyo3(signature = (task_name, overrides_json="{}", seed=0, method_name="gd_rrt_connect"))]
+    #[pyo3(signature = (task_name, overrides_json="{}", seed=0, method_name="gd_rrt_connect", options=None))]
     fn new(
         py: Python<'_>,
         task_name: &str,
         overrides_json: &str,
         seed: u64,
         method_name: &str,
+        options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let variant = task_variant(py, task_name)?;
         let method = method(py, method_name)?;
         let config = EnvConfig::from_overrides(variant, overrides_json).py_err(py)?;
-        let options = ExpertOptions {
+        let mut expert_options = ExpertOptions {
             seed,
             method,
             ..ExpertOptions::default()
         };
+        for (key, value) in options.into_iter().flat_map(|d| d.iter()) {
+            let name: String = key.extract()?;
+            let number = value.extract::<f64>().map_err(|_| Error::InvalidOption {
+                name: name.clone(),
+                value: value.to_string(),
+                allowed: "a number".into(),
+            });
+            number
+                .and_then(|v| expert_options.set(&name, v))
+                .py_err(py)?;
+        }
+        let options = expert_options;
         let inner = errors::detach_guarded(py, || CoreExpert::new(&config, options))?.py_err(py)?;
         Ok(Self {
             inner: Shared::new(inner),

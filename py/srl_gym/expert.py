@@ -36,11 +36,21 @@ class ExpertPolicy:
         env: the environment(s) the expert will act in (their task and configuration).
         seed: seed of the experts' planners and IK restarts (expert i gets ``seed + i``).
         method: ``"gd_rrt_connect"`` (the study's), ``"rrt_connect"`` or ``"hybrid_rrt"``.
+        options: numeric expert settings by name, each within its range (a ``ValueError`` lists
+            them): ``velocity_scale``, ``max_acceleration``, ``pregrasp_height``, ``descend_time``,
+            ``lookahead``, ``replan_threshold``, ``max_joint_jump``, ``null_space_step``,
+            ``orientation_catch_up`` (docs/expert.md). ``None``: the study's expert.
     """
 
-    def __init__(self, env: Any, seed: int = 0, method: str = "gd_rrt_connect") -> None:
+    def __init__(
+        self,
+        env: Any,
+        seed: int = 0,
+        method: str = "gd_rrt_connect",
+        options: dict[str, float] | None = None,
+    ) -> None:
         self._experts = [
-            _core.Expert(task, cfg, seed + i, method) for i, (task, cfg) in enumerate(_spec(env))
+            _core.Expert(task, cfg, seed + i, method, options) for i, (task, cfg) in enumerate(_spec(env))
         ]
 
     @property

@@ -49,6 +49,13 @@ posture), which no function of the observation can fit. In the listed stages the
 reset before each label, which makes the label a function of the observation alone (the expert traces
 as well so: 5/5 episodes, 3–5 mm); stages that follow a plan (approach, secure) keep its memory.
 
+*Posture labels* (``expert_options``): a memoryless label says "keep the present orientation" where
+the tracer's schedule is not reachable within one smooth step, so a learner whose tool drifted off the
+schedule is never led back; on its own Trace-v0 rollouts the tool drifted ~0.6 (rot6) in the first
+stage, the arm then wound J2 through the shoulder singularity and lost the hand. The labelling
+expert's ``orientation_catch_up`` (rad per step) turns the label toward the schedule instead
+(docs/expert.md, *Labelling options*).
+
 *Gradient steps*: ``batches_per_round`` is a floor; with ``epochs_per_round`` each round trains at least
 that many passes over the whole aggregate, so the fit keeps up with the growing data.
 """
@@ -511,6 +518,7 @@ def dagger(
     reset_options: dict[str, Any] | Sequence[dict[str, Any] | None] | None = None,
     memoryless_stages: Sequence[int] = (),
     epochs_per_round: float = 0.0,
+    expert_options: dict[str, float] | None = None,
     **bc_kwargs: Any,
 ) -> DaggerResult:
     """Exact DAgger with the expert labelling every visited observation online.
@@ -539,6 +547,8 @@ def dagger(
             label, so that the label depends on the observation alone (module doc, *memoryless labels*).
         epochs_per_round: each round trains at least this many passes over the aggregate
             (``ceil(epochs × size / batch_size)`` steps when more than ``batches_per_round``).
+        expert_options: settings of the per-episode labelling experts (``ExpertPolicy(options=...)``,
+            only with ``expert=None``), e.g. ``{"null_space_step": 0.005}``: module doc, *posture labels*.
         bc_kwargs: further :func:`behaviour_cloning` arguments (loss, batch_size, learning_rate, net_arch,
             features, final_learning_rate).
     """
@@ -549,6 +559,8 @@ def dagger(
     betas = _beta_schedule(beta, rounds)
     if epochs_per_round < 0:
         raise ValueError(f"epochs_per_round must be >= 0, got {epochs_per_round}")
+    if expert is not None and expert_options:
+        raise ValueError("expert_options configure the per-episode experts: pass them with expert=None")
     stages = frozenset(int(k) for k in memoryless_stages)
     if not stages <= frozenset(range(1, 9)):
         raise ValueError(f"memoryless_stages must be stages 1..8, got {sorted(stages)}")
@@ -587,7 +599,7 @@ def dagger(
                 ep_seed = seed + episode
                 episode += 1
                 if expert is None:
-                    ep_expert = ExpertPolicy(env, seed=ep_seed)
+                    ep_expert = ExpertPolicy(env, seed=ep_seed, options=expert_options)
                 else:
                     ep_expert = expert
                     ep_expert.reset()

@@ -15,6 +15,7 @@ mod pregrasp;
 pub mod redundancy;
 pub mod scene;
 mod tracer;
+mod tuning;
 
 pub use policy::{Expert, ExpertOptions, PlanRecord};
 pub use scene::PlanningScene;

@@ -60,6 +60,12 @@ pub struct ExpertOptions {
     /// without it (600 seeded Trace/Assembly episodes, worst y–z error 8.7 mm), while at 0.02 the
     /// self-motion it adds near a straight elbow drove J3 to its velocity limit (19 mm).
     pub null_space_step: f64,
+    /// Where no orientation of the raise schedule is reachable smoothly, first try turning the tool
+    /// from its present orientation toward the schedule's by at most this angle per control step
+    /// (rad), before freeing the orientation. 0 (off) by default: the expert's own tool stays on its
+    /// schedule; a labelling expert reset before each label (imitation's memoryless labels) needs it
+    /// to lead a learner that drifted off the schedule back, instead of labelling "keep the drift".
+    pub orientation_catch_up: f64,
     /// Seed of the expert's own RNG (planner, IK restarts).
     pub seed: u64,
     /// Lead the tracer by the configuration's known latencies as well (docs/perturbations.md): the
@@ -89,6 +95,7 @@ impl Default for ExpertOptions {
             lookahead: 0.02,
             replan_threshold: 0.05,
             null_space_step: 0.0,
+            orientation_catch_up: 0.0,
             max_joint_jump: 0.02,
             seed: 0,
             compensate_latency: true,

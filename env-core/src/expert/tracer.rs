@@ -4,6 +4,7 @@
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
+use crate::control::differential_ik::ArmFrames;
 use crate::ik::{solve_ik, IkOptions};
 use crate::model::NQ;
 use crate::task::poses::grasp_orientation;
@@ -105,6 +106,23 @@ impl Expert {
                 self.trace_s = Some(s);
             }
             _ => {
+                // Opt-in (labelling experts): turn from the present orientation toward the schedule's
+                // by a bounded angle, so that an arm that drifted off the schedule is led back.
+                if self.options.orientation_catch_up > 0.0 {
+                    let goal = UnitQuaternion::from_axis_angle(
+                        &Vector3::x_axis(),
+                        std::f64::consts::PI * s_goal,
+                    ) * base_rot;
+                    let present = self.scene.world_from_base(0).rotation
+                        * ArmFrames::new(&self.scene.arm, &seed).tool.rotation;
+                    let angle = present.angle_to(&goal);
+                    let fraction = (self.options.orientation_catch_up / angle.max(1e-9)).min(1.0);
+                    let rot = present.try_slerp(&goal, fraction, 1e-9).unwrap_or(goal);
+                    if let Some(q) = self.ik_world(0, &point, &rot, &seed, 0) {
+                        self.targets[0] = q;
+                        return;
+                    }
+                }
                 // No orientation of the schedule is reachable smoothly: keep the gripper on the hand's
                 // path with position-only IK (the grasp is a point attachment), orientation free.
                 let base = self.scene.world_from_base(0);

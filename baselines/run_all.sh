@@ -94,7 +94,7 @@ phase() {
       imitate dagger_reach_joint dagger-joint srl_gym/Reach-v0 0 6 ;;
     dagger_ee)     # the same in ee_delta (task space), one at a time
       imitate dagger_reach_ee dagger-ee srl_gym/Reach-v0 0 4
-      imitate dagger_trace_ee dagger-ee srl_gym/Trace-v0 0 11   # memoryless labels; best round 5 (5 min)
+      imitate dagger_trace_ee_catchup dagger-ee srl_gym/Trace-v0 0 30   # memoryless + catch-up labels (20 min)
       imitate dagger_secure_ee dagger-ee srl_gym/Secure-v0 0 8
       imitate dagger_assembly_ee dagger-ee srl_gym/Assembly-v0 0 8 ;;
     bc_ppo)  # PPO fine-tuning from the Reach-v0 DAgger model (joint_delta): small log std, value warm-up, lr 1e-4

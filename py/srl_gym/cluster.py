@@ -81,6 +81,11 @@ def _policy_payload(policy: str) -> tuple[str, bytes | None]:
     """A saved model's bytes travel with the tasks (the path may not exist on the other nodes)."""
     if policy in ("expert", "zero"):
         return policy, None
+    if policy.endswith(".json"):
+        raise ValueError(
+            f"{policy!r}: a stage-gated manifest names several zips; evaluate it without --ray "
+            "(the cluster ships one model zip per task)"
+        )
     if not Path(policy).is_file():
         raise ValueError(f"policy must be 'expert', 'zero' or a saved SB3 model zip; no file {policy!r}")
     return Path(policy).name, Path(policy).read_bytes()

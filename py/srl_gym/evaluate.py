@@ -1,8 +1,9 @@
-"""``srl-gym evaluate``: N seeded episodes of a policy (``expert``, ``random``, ``zero`` or a saved
-SB3 model) on an env id; success rate, return, largest y–z tracing error, robot–human contacts,
-episode length, wall time per episode, the furthest stage reached and the policy's inference time per
-step. ``perturbation`` (a preset name or a dict of fields over one, docs/perturbations.md) perturbs the env;
-:func:`perturbation_arg` builds it from the command line."""
+"""``srl-gym evaluate``: N seeded episodes of a policy (``expert``, ``random``, ``zero``, a saved
+SB3 model or a stage-gated composite manifest, :mod:`srl_gym.stage_gated`) on an env id; success
+rate, return, largest y–z tracing error, robot–human contacts, episode length, wall time per episode,
+the furthest stage reached and the policy's inference time per step. ``perturbation`` (a preset name
+or a dict of fields over one, docs/perturbations.md) perturbs the env; :func:`perturbation_arg`
+builds it from the command line."""
 
 from __future__ import annotations
 
@@ -29,7 +30,12 @@ def _policy(
         return (lambda o: rng.uniform(-1, 1, ACTION_SIZE).astype(np.float32)), (lambda: None)
     if name == "zero":
         return (lambda o: np.zeros(ACTION_SIZE, np.float32)), (lambda: None)
-    model = load_model(name)
+    if name.endswith(".json"):  # a stage-gated composite of model zips (srl_gym.stage_gated)
+        from .stage_gated import StageGatedPolicy
+
+        model: Any = StageGatedPolicy.load(name, env)
+    else:
+        model = load_model(name)
     return (lambda o: model.predict(o, deterministic=True)[0]), (lambda: None)
 
 
@@ -59,7 +65,8 @@ def load_model(path: str) -> Any:
         except Exception as e:  # each loader fails differently on a foreign zip; report them all
             errors.append(f"{getattr(cls, '__name__', 'class named in the zip')}: {type(e).__name__}: {e}")
     raise ValueError(
-        "policy must be 'expert', 'random', 'zero' or a saved SB3 model zip; "
+        "policy must be 'expert', 'random', 'zero', a saved SB3 model zip or a stage-gated manifest "
+        "(.json); "
         f"could not load {path!r} ({'; '.join(errors)})"
     )
 
@@ -70,8 +77,14 @@ CONTROL_MODE_ATTRIBUTE = "srl_gym_control_mode"
 
 def control_mode_of(path: str) -> str | None:
     """The ``control_mode`` a model zip was trained in (its :data:`CONTROL_MODE_ATTRIBUTE`), or ``None``
-    for a zip without one (or a policy name that is not a zip)."""
+    for a zip without one (or a policy name that is not a zip); a stage-gated manifest's
+    (:mod:`srl_gym.stage_gated`) ``control_mode``."""
     import zipfile
+
+    if path.endswith(".json"):
+        from .stage_gated import read_manifest
+
+        return str(read_manifest(path)["control_mode"])
 
     try:
         with zipfile.ZipFile(path) as z:

@@ -1,7 +1,8 @@
 //! The expert's estimate of the tracked worker (docs/expert.md#tracked-worker-filter): a
 //! constant-velocity Kalman filter per hand axis that integrates the tracker's own velocity and
 //! weighs each new position by the tracker's noise, and detection of dropped frames (a frame
-//! repeated bit for bit) with prediction over them.
+//! repeated bit for bit) with prediction over them, and the hands' acceleration through a manoeuvre
+//! (a velocity change beyond the tracker's velocity noise, such as a jerk), which the tracer leads.
 //!
 //! Its parameters come from the sensor model the configuration states (the tracker's datasheet):
 //! the position and velocity noise and whether frames drop. Without position noise and dropouts it
@@ -19,6 +20,9 @@ use super::observed::Observed;
 /// (m²): the hand's acceleration within a step, (½ · 2 m/s² · (20 ms)²)², a judgement.
 const MODEL_VARIANCE: f64 = 1.6e-7;
 
+/// Standard deviations of the velocity noise beyond which a change of velocity is a manoeuvre.
+const MANOEUVRE_SIGMAS: f64 = 5.0;
+
 /// What the filter carries from one control step to the next.
 #[derive(Debug, Clone)]
 pub(super) struct MocapFilter {
@@ -28,6 +32,8 @@ pub(super) struct MocapFilter {
     step_variance: f64,
     /// Whether the tracker drops frames (only then is a repeated frame taken for a dropout).
     drops_frames: bool,
+    /// The tracker's velocity noise (m/s per axis): what an acceleration estimate must exceed.
+    velocity_noise: f64,
     /// The control period (s).
     dt: f64,
     /// The state: `None` until the episode's first frame.
@@ -44,6 +50,9 @@ struct FilterState {
     frame: Frame,
     /// Frames missed since the last fresh one.
     stale: usize,
+    /// Per hand, the acceleration between the last two fresh frames where it stands out of the
+    /// velocity noise (a manoeuvre, such as a jerk), else zero (m/s²).
+    acceleration: [Vector3<f64>; 2],
 }
 
 /// The tracker's values in one observation.
@@ -75,9 +84,17 @@ impl MocapFilter {
             // Trapezoidal integration of two noisy velocities: ½ (σ_v dt)² per axis.
             step_variance: 0.5 * (p.hand_velocity_noise * dt).powi(2) + MODEL_VARIANCE,
             drops_frames: p.mocap_dropout > 0.0,
+            velocity_noise: p.hand_velocity_noise,
             dt,
             state: None,
         })
+    }
+
+    /// Hand `h`'s manoeuvre acceleration (m/s²; zero in steady motion and before two fresh frames).
+    pub(super) fn acceleration(&self, h: usize) -> Vector3<f64> {
+        self.state
+            .as_ref()
+            .map_or(Vector3::zeros(), |s| s.acceleration[h])
     }
 
     /// Forgets the episode.
@@ -95,6 +112,7 @@ impl MocapFilter {
                 variance: self.position_variance,
                 frame,
                 stale: 0,
+                acceleration: [Vector3::zeros(); 2],
             });
             return;
         };
@@ -136,6 +154,17 @@ impl MocapFilter {
             }
         }
         s.variance *= 1.0 - gain;
+        // Acceleration from the two velocities, kept only beyond MANOEUVRE_SIGMAS standard deviations
+        // of their difference's noise: steady motion leads as before, a manoeuvre is led through.
+        let threshold = MANOEUVRE_SIGMAS * std::f64::consts::SQRT_2 * self.velocity_noise / span;
+        for h in 0..2 {
+            let a = (frame.hand_vel[h] - s.frame.hand_vel[h]) / span;
+            s.acceleration[h] = if a.norm() > threshold {
+                a
+            } else {
+                Vector3::zeros()
+            };
+        }
         s.stale = 0;
         s.frame = frame;
         o.hand = s.hand;
@@ -197,6 +226,31 @@ mod tests {
         let mut fresh = observed(next, v, 0.5 + 0.2 * DT);
         f.update(&mut fresh);
         assert_eq!(fresh.hand[0], next);
+    }
+
+    #[test]
+    fn sees_a_manoeuvre_and_not_the_velocity_noise() {
+        let p = Perturbation {
+            hand_position_noise: 1e-3,
+            hand_velocity_noise: 0.01,
+            ..Perturbation::NONE
+        };
+        let mut f = MocapFilter::new(&p, DT).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let start = Point3::new(0.3, -0.2, 1.0);
+        let mut noisy = |v: Vector3<f64>| {
+            v + Vector3::new(gauss(&mut rng), gauss(&mut rng), gauss(&mut rng)) * 0.01
+        };
+        let steady = Vector3::new(0.1, 0.2, 0.0);
+        for _ in 0..200 {
+            f.update(&mut observed(start, noisy(steady), 0.0));
+            assert_eq!(f.acceleration(0), Vector3::zeros());
+        }
+        // A jerk: 6 m/s² along y for one period.
+        let jerked = steady + Vector3::new(0.0, 6.0 * DT, 0.0);
+        f.update(&mut observed(start, jerked, 0.0));
+        let a = f.acceleration(0);
+        assert!((a.y - 6.0).abs() < 1.0 && a.x.abs() < 1.0, "{a}");
     }
 
     #[test]

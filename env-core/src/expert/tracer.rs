@@ -1,6 +1,7 @@
 //! The hand tracer (docs/expert.md): while the worker carries the tube, the main gripper follows the
 //! carrying hand's lead point at the grasps' offset along the tube, its orientation turning with the
-//! tube's raise; the orientation schedule advances only as fast as the arm can follow smoothly.
+//! tube's raise; the orientation schedule advances only as fast as the arm can follow smoothly, and
+//! no joint target moves faster than the joint's velocity limit (`bounded_step`).
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
@@ -13,6 +14,13 @@ use super::approach::min_jerk;
 use super::observed::Observed;
 use super::policy::{unwrap_to, Expert};
 use super::redundancy::null_space_limit_step;
+
+mod bounded_step;
+use bounded_step::velocity_bounded_step;
+
+/// Fraction of the joint velocity limits the velocity-bounded step uses: the joint servos need some
+/// headroom to follow their targets.
+const VELOCITY_MARGIN: f64 = 0.9;
 
 impl Expert {
     /// The grasp orientation actually used by the main gripper (snapped to the grasp pose or its flip).
@@ -43,7 +51,11 @@ impl Expert {
             return; // nobody to trace (install stage): hold
         }
         let offset = o.arcs[hand] - o.arcs[2];
-        let lead = o.hand[hand] + o.hand_vel[hand] * self.options.lookahead;
+        let mut lead = o.hand[hand] + o.hand_vel[hand] * self.options.lookahead;
+        if let Some(filter) = self.mocap.as_ref() {
+            // Through a manoeuvre (a jerk) the velocity changes within the lead: lead the change too.
+            lead += filter.acceleration(hand) * (0.5 * self.options.lookahead.powi(2));
+        }
         let point = Point3::new(lead.x - offset, lead.y, lead.z);
         let s_goal = match o.stage {
             Stage::Stand => 0.0,
@@ -99,9 +111,18 @@ impl Expert {
                 break;
             }
         }
+        let schedule_rot = |s: f64| {
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI * s) * base_rot
+        };
         match best {
             Some((q, s, cost)) if cost < 1.0 => {
-                self.targets[0] = q;
+                self.targets[0] = if self.within_velocity_limits(&seed, &q) {
+                    q
+                } else {
+                    // Smooth enough for the schedule, yet beyond what a joint can do in one step (the
+                    // servos would clip each joint alone, off the path): as far as the limits allow.
+                    self.bounded_step(&seed, &point, &schedule_rot(s))
+                };
                 self.trace_s = Some(s);
             }
             _ => {
@@ -126,13 +147,36 @@ impl Expert {
                     &options,
                     &mut self.rng,
                 );
-                if r.success {
-                    self.targets[0] = unwrap_to(&seed, &r.q, |j| self.scene.arm.is_limited(j));
-                } else if let Some((q, s, _)) = best {
-                    self.targets[0] = q;
-                    self.trace_s = Some(s);
-                }
+                let q = unwrap_to(&seed, &r.q, |j| self.scene.arm.is_limited(j));
+                self.targets[0] = if r.success && self.within_velocity_limits(&seed, &q) {
+                    q
+                } else {
+                    // Near a singularity the free-orientation solution can swing the wrist faster
+                    // than it turns (or no solution is found): the step the velocity limits allow,
+                    // the orientation turning toward the schedule's with what position leaves free.
+                    self.bounded_step(&seed, &point, &schedule_rot(s_goal))
+                };
             }
         }
+    }
+
+    /// Whether the main arm's joints can move from targets `from` to `to` within one control step.
+    fn within_velocity_limits(&self, from: &[f64; NQ], to: &[f64; NQ]) -> bool {
+        let max = self.codec.max_step();
+        (0..NQ).all(|j| (to[j] - from[j]).abs() <= max[j])
+    }
+
+    /// The main arm's velocity-bounded step from targets `seed` toward the world tool pose
+    /// (`point`, `rot`): position first, orientation with what is left.
+    fn bounded_step(
+        &self,
+        seed: &[f64; NQ],
+        point: &Point3<f64>,
+        rot: &UnitQuaternion<f64>,
+    ) -> [f64; NQ] {
+        let target = self.scene.world_from_base(0).inverse()
+            * Isometry3::from_parts(Translation3::from(point.coords), *rot);
+        let max_step = self.codec.max_step().map(|m| m * VELOCITY_MARGIN);
+        velocity_bounded_step(&self.scene.arm, seed, &target, &max_step)
     }
 }

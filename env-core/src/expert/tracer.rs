@@ -130,10 +130,7 @@ impl Expert {
                 // Opt-in (labelling experts): turn from the present orientation toward the schedule's
                 // by a bounded angle, so that an arm that drifted off the schedule is led back.
                 if self.options.orientation_catch_up > 0.0 {
-                    let goal = UnitQuaternion::from_axis_angle(
-                        &Vector3::x_axis(),
-                        std::f64::consts::PI * s_goal,
-                    ) * base_rot;
+                    let goal = schedule_rot(s_goal);
                     let present = self.scene.world_from_base(0).rotation
                         * ArmFrames::new(&self.scene.arm, &seed).tool.rotation;
                     let angle = present.angle_to(&goal);

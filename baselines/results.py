@@ -31,6 +31,7 @@ ORDER = [
     "ppo-ee",
     "sac",
     "sac-shaped",
+    "stage-gated",
     "random",
     "zero",
 ]

@@ -2,7 +2,7 @@
 # Reproduces baselines/results/ (the runs of baselines/README.md), two training processes at a time.
 #   bash baselines/run_all.sh            # every phase, in order (≈ 97 min of training on 2 cores)
 #   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | eval_models |
-#                                        #   dagger_joint | dagger_ee | bc_ppo | ppo_secure | ppo_reach_ee |
+#                                        #   dagger_joint | dagger_ee | bc_ppo | bc_ppo_ee | ppo_secure | ppo_reach_ee |
 #                                        #   eval_imitation | report
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -106,6 +106,15 @@ m.policy.optimizer = m.policy.optimizer_class(m.policy.parameters(), lr=1e-4); m
         "$RUNS/ppo-bcinit_reach_s0/final_model.zip" baselines/models/bc-ppo-joint_reach_s0.zip
       cp "$RUNS/ppo-bcinit_reach_s0/train.json" "$RES/train_bc-ppo-joint_reach_s0.json"
       evaluate_model bc-ppo-joint_reach_s0 srl_gym/Reach-v0 bc-ppo 0 ;;
+    bc_ppo_ee)  # the same fine-tuning in ee_delta, from the Reach-v0 DAgger-ee model (10 min)
+      train ppo reach srl_gym/Reach-v0 0 10 ee-bcinit
+      rm "$RES/eval_ppo-ee-bcinit_reach_s0.json"  # train's 20-episode check; the committed zip gets 100 below
+      $PY -c "import sys; from stable_baselines3 import PPO; m = PPO.load(sys.argv[1], device='cpu'); \
+m.policy.optimizer = m.policy.optimizer_class(m.policy.parameters(), lr=1e-4); m.save(sys.argv[2])" \
+        "$RUNS/ppo-ee-bcinit_reach_s0/final_model.zip" baselines/models/bc-ppo-ee_reach_s0.zip
+      cp "$RUNS/ppo-ee-bcinit_reach_s0/train.json" "$RES/train_bc-ppo-ee_reach_s0.json"
+      cp "$RUNS/ppo-ee-bcinit_reach_s0/progress.csv" "$RES/progress_bc-ppo-ee_reach_s0.csv"
+      evaluate_model bc-ppo-ee_reach_s0 srl_gym/Reach-v0 bc-ppo 0 ;;
     ppo_secure)  # PPO on Secure-v0 (joint_delta): the main arm's channels fixed (hold still, gripper closed),
                  # a via point beside the worker in the shaping (configs/ppo_secure_via.json), 30 min
       rl_publish ppo secure srl_gym/Secure-v0 30 via joint ;;

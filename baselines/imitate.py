@@ -12,8 +12,9 @@ The config (JSON) holds ``env``, ``control_mode``, ``algo`` (``"bc"``: one round
 ``reset(options={"stage": k})``), ``training_stages`` (training episode ``k`` starts at stage
 ``training_stages[k % len]``: a curriculum; validation keeps ``initial_stage``), and the
 :func:`srl_gym.imitation.behaviour_cloning` keywords under ``"bc"`` (``net_arch``, ``batch_size``,
-``learning_rate``, ``final_learning_rate``, ``loss``, ``features``). Training episodes use seeds
-``seed, seed + 1, …``.
+``learning_rate``, ``final_learning_rate``, ``loss``, ``features``), and optional ``expert``: keywords of
+the labelling ``ExpertPolicy`` (e.g. ``{"approach_from_observation": true, "seed": 0}``). Training
+episodes use seeds ``seed, seed + 1, …``.
 
 After every round the learner alone (deterministic) is run on ``val_episodes`` validation seeds
 ``val_seed …`` (5000 by default: disjoint from the training seeds and from the evaluation seeds ≥ 10000);
@@ -157,6 +158,7 @@ def main(argv: list[str] | None = None) -> int:
         reset_options=training_options,
         memoryless_stages=cfg.get("memoryless_stages", ()),
         epochs_per_round=float(cfg.get("epochs_per_round", 0.0)),
+        expert_options=cfg.get("expert"),
         **cfg.get("bc", {}),
     )
     wall = time.perf_counter() - t0

@@ -35,15 +35,18 @@ pub struct Expert {
 
 #[pymethods]
 impl Expert {
-    /// An expert for the environment `task` built with the config overrides `overrides_json`.
+    /// An expert for the environment `task` built with the config overrides `overrides_json`;
+    /// `approach_from_observation`: the approach computed from each observation alone (a labelling
+    /// mode for imitation, docs/expert.md).
     #[new]
-    #[pyo3(signature = (task_name, overrides_json="{}", seed=0, method_name="gd_rrt_connect"))]
+    #[pyo3(signature = (task_name, overrides_json="{}", seed=0, method_name="gd_rrt_connect", approach_from_observation=false))]
     fn new(
         py: Python<'_>,
         task_name: &str,
         overrides_json: &str,
         seed: u64,
         method_name: &str,
+        approach_from_observation: bool,
     ) -> PyResult<Self> {
         let variant = task_variant(py, task_name)?;
         let method = method(py, method_name)?;
@@ -51,6 +54,7 @@ impl Expert {
         let options = ExpertOptions {
             seed,
             method,
+            approach_from_observation,
             ..ExpertOptions::default()
         };
         let inner = errors::detach_guarded(py, || CoreExpert::new(&config, options))?.py_err(py)?;

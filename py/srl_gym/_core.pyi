@@ -261,7 +261,12 @@ class Expert:
     """The trajectory-based expert for one environment (acts on observations only)."""
 
     def __new__(
-        cls, task_name: str, overrides_json: str = "{}", seed: int = 0, method_name: str = "gd_rrt_connect"
+        cls,
+        task_name: str,
+        overrides_json: str = "{}",
+        seed: int = 0,
+        method_name: str = "gd_rrt_connect",
+        approach_from_observation: bool = False,
     ) -> Self: ...
     def reset(self) -> None: ...
     def act(self, obs: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]: ...

@@ -36,11 +36,19 @@ class ExpertPolicy:
         env: the environment(s) the expert will act in (their task and configuration).
         seed: seed of the experts' planners and IK restarts (expert i gets ``seed + i``).
         method: ``"gd_rrt_connect"`` (the study's), ``"rrt_connect"`` or ``"hybrid_rrt"``.
+        approach_from_observation: compute every approach step from the observation alone (re-plan
+            from the observed joint targets with the RNG at its seed, one velocity-limited step along
+            the new path; descend and close by the observed distance to the grasp point): a labelling
+            mode for imitation learning, whose labels are a function of the observation (off by
+            default; docs/expert.md).
     """
 
-    def __init__(self, env: Any, seed: int = 0, method: str = "gd_rrt_connect") -> None:
+    def __init__(
+        self, env: Any, seed: int = 0, method: str = "gd_rrt_connect", approach_from_observation: bool = False
+    ) -> None:
         self._experts = [
-            _core.Expert(task, cfg, seed + i, method) for i, (task, cfg) in enumerate(_spec(env))
+            _core.Expert(task, cfg, seed + i, method, approach_from_observation)
+            for i, (task, cfg) in enumerate(_spec(env))
         ]
 
     @property

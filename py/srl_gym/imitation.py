@@ -49,6 +49,16 @@ posture), which no function of the observation can fit. In the listed stages the
 reset before each label, which makes the label a function of the observation alone (the expert traces
 as well so: 5/5 episodes, 3–5 mm); stages that follow a plan (approach, secure) keep its memory.
 
+*Approach labels* (``expert_options={"approach_from_observation": True, "seed": 0}``): the approach
+follows a trajectory planned once, timed from rest, so its label at a state depends on the plan's hidden
+time and on the route the seeded planner drew (measured on Secure-v0: from the same start and nearly the
+same goal, 20 episode seeds gave routes whose midpoints differ by 0.25–0.32 m, over the worker's
+shoulder, in front of it or below), and an expert reset before each label commands the first step of a
+trajectory at rest (|label| 0.005 against 0.3 on the demonstrations). With that option the expert
+re-plans from the observed joint targets with its RNG at its seed in every step and commands one
+velocity-limited step along the new path, and descends and closes by the observed distance to the grasp
+point: the label is a function of the observation (with ``memoryless_stages`` covering the stage).
+
 *Gradient steps*: ``batches_per_round`` is a floor; with ``epochs_per_round`` each round trains at least
 that many passes over the whole aggregate, so the fit keeps up with the growing data.
 """
@@ -511,6 +521,7 @@ def dagger(
     reset_options: dict[str, Any] | Sequence[dict[str, Any] | None] | None = None,
     memoryless_stages: Sequence[int] = (),
     epochs_per_round: float = 0.0,
+    expert_options: dict[str, Any] | None = None,
     **bc_kwargs: Any,
 ) -> DaggerResult:
     """Exact DAgger with the expert labelling every visited observation online.
@@ -539,6 +550,10 @@ def dagger(
             label, so that the label depends on the observation alone (module doc, *memoryless labels*).
         epochs_per_round: each round trains at least this many passes over the aggregate
             (``ceil(epochs × size / batch_size)`` steps when more than ``batches_per_round``).
+        expert_options: keywords of the per-episode ``ExpertPolicy`` (``expert=None``), e.g.
+            ``{"approach_from_observation": True, "seed": 0}``: approach labels that are a function of
+            the observation, from one planner seed for every episode (module doc, *approach labels*);
+            ``seed`` there replaces the episode seed.
         bc_kwargs: further :func:`behaviour_cloning` arguments (loss, batch_size, learning_rate, net_arch,
             features, final_learning_rate).
     """
@@ -587,7 +602,7 @@ def dagger(
                 ep_seed = seed + episode
                 episode += 1
                 if expert is None:
-                    ep_expert = ExpertPolicy(env, seed=ep_seed)
+                    ep_expert = ExpertPolicy(env, **{"seed": ep_seed, **(expert_options or {})})
                 else:
                     ep_expert = expert
                     ep_expert.reset()

@@ -46,6 +46,10 @@ impl Expert {
     /// One control step of arm `arm`'s approach to its sub-goal: (re)plans when it holds or the scene
     /// moved, then follows the trajectory, descends and closes the gripper.
     pub(super) fn approach(&mut self, arm: usize, o: &Observed) {
+        if self.options.approach_from_observation {
+            self.approach_from_observation(arm, o);
+            return;
+        }
         let goal = o.goal[arm];
         let moved = (0..7)
             .any(|c| (o.channels[c] - self.plan_channels[c]).abs() > self.options.replan_threshold);

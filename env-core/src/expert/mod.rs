@@ -14,6 +14,7 @@ pub mod policy;
 mod pregrasp;
 pub mod redundancy;
 pub mod scene;
+mod stateless_approach;
 mod tracer;
 
 pub use policy::{Expert, ExpertOptions, PlanRecord};

@@ -71,6 +71,11 @@ pub struct ExpertOptions {
     /// Estimate the tracked hands with the tracker's known noise and dropouts (`mocap_filter`):
     /// no effect on a tracker without position noise and dropouts.
     pub filter_mocap: bool,
+    /// Compute each approach step from the observation alone (`stateless_approach`): re-plan from the
+    /// observed targets with the RNG at its seed every step and command one velocity-limited step
+    /// along the new path, descend and close by the observed distance to the grasp. A labelling mode
+    /// for imitation learning (the label is a function of the observation); off by default.
+    pub approach_from_observation: bool,
 }
 
 impl Default for ExpertOptions {
@@ -93,6 +98,7 @@ impl Default for ExpertOptions {
             seed: 0,
             compensate_latency: true,
             filter_mocap: true,
+            approach_from_observation: false,
         }
     }
 }

@@ -13,6 +13,7 @@ use crate::task::poses::grasp_candidates;
 
 use super::observed::Observed;
 use super::policy::{unwrap_to, Expert};
+use super::redundancy::band_cost;
 
 impl Expert {
     /// Poses the planning scene as observed: the worker's channels, the tube, the grippers.
@@ -55,8 +56,20 @@ impl Expert {
                 break;
             }
             let pre = goal - rot * Vector3::z() * self.options.pregrasp_height;
-            for attempt in 0..4 {
+            // Per-observation labels: from the folded pose alone, so that the solution moves
+            // continuously with the scene (random seeds make nearby scenes pick far-apart branches).
+            let attempts = if self.options.approach_from_observation {
+                1
+            } else {
+                4
+            };
+            for attempt in 0..attempts {
                 let seed = match attempt {
+                    // Seeded from the observed targets, the solutions of the per-observation
+                    // labels would drift with them (into the singular J4 = 0 at full stretch).
+                    0 if self.options.approach_from_observation => {
+                        folded_pose(&self.scene.arm, arm)
+                    }
                     0 => current,
                     1 => folded_pose(&self.scene.arm, arm),
                     _ => {
@@ -95,7 +108,13 @@ impl Expert {
                     continue;
                 }
                 let clearance = limit_clearance(&self.scene.arm, &q).min(0.5);
-                let cost = self.joint_distance(&q, &current) + 4.0 * (0.5 - clearance);
+                let mut cost = self.joint_distance(&q, &current) + 4.0 * (0.5 - clearance);
+                if self.options.approach_from_observation {
+                    // Labels recomputed from every observation need a well-conditioned descent:
+                    // near J2/J4/J6 = 0 the IK solutions of nearby states switch branches.
+                    cost += 4.0
+                        * (band_cost(&self.scene.arm, &q) + band_cost(&self.scene.arm, &q_grasp));
+                }
                 if best.as_ref().is_none_or(|b| cost < b.3) {
                     best = Some((q, pre, rot, cost));
                 }

@@ -16,6 +16,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::control::differential_ik::ArmFrames;
 use crate::env::config::ControlMode;
+use crate::env::reset::folded_pose;
 use crate::model::NQ;
 use crate::planning::Trajectory;
 use crate::task::poses::grasp_candidates;
@@ -26,6 +27,12 @@ use super::policy::{unwrap_to, Expert};
 /// Largest distance of the TCP from the descent line, and angle from a grasp orientation, at which the
 /// arm counts as descending (m, rad): beyond them it plans back to the pre-grasp pose.
 const DESCENT_TOLERANCE: (f64, f64) = (0.01, 0.05);
+/// Clearance of the labels' planned paths from everything (m): twice the planner's 0.02, room for a
+/// learner's imitation error (0.06 leaves the folded start invalid).
+const LABEL_MARGIN: f64 = 0.04;
+/// Farthest the arm may be from the reference path, in velocity-limited control steps, to be led
+/// back onto it (beyond, it plans from where it is).
+const FOLLOW_TOLERANCE: f64 = 10.0;
 /// The gripper closes once the TCP is this close to the grasp point (m), and stays closed within the
 /// grasp's capture distance (0.02 m).
 const CLOSE_DISTANCE: (f64, f64) = (0.003, 0.02);
@@ -59,12 +66,23 @@ impl Expert {
             let mut open = o.gripper;
             open[arm] = 0.0;
             self.scene.set_grippers(open, [o.holds[2], o.holds[3]]);
-            let pregrasp = self.pregrasp_ik(arm, &o.goal[arm]);
-            self.sync_scene(o);
-            if let Some((q_pre, _, _)) = pregrasp {
-                let q_pre = unwrap_to(&observed[arm], &q_pre, self.limited());
-                self.step_along_new_plan(arm, &q_pre);
+            // Planned with more room than the planner's margin, so that a learner's imitation error
+            // does not touch the worker; with the planner's own where that finds nothing.
+            let margin = self.scene.margin;
+            for m in [LABEL_MARGIN, margin] {
+                self.scene.margin = m;
+                self.rng = ChaCha8Rng::seed_from_u64(self.options.seed);
+                let pregrasp = self.pregrasp_ik(arm, &o.goal[arm]);
+                let planned = pregrasp.is_some_and(|(q_pre, _, _)| {
+                    let q_pre = unwrap_to(&observed[arm], &q_pre, self.limited());
+                    self.step_along_new_plan(arm, &q_pre)
+                });
+                if planned {
+                    break;
+                }
             }
+            self.scene.margin = margin;
+            self.sync_scene(o);
         }
         self.targets[other] = commanded_other;
     }
@@ -115,15 +133,32 @@ impl Expert {
         true
     }
 
-    /// Plans from the current targets to `q_pre` and commands the point of that path one
-    /// velocity-limited control step ahead (the whole rest of it if shorter). Holds if no plan is found.
-    fn step_along_new_plan(&mut self, arm: usize, q_pre: &[f64; NQ]) {
-        let Some((trajectory, ..)) = self.plan_to(arm, q_pre) else {
-            return;
-        };
+    /// One velocity-limited control step toward `q_pre`: along the reference path, planned from the
+    /// folded pose where every approach starts (a function of the scene, not of where the arm is, so
+    /// that nearby states get nearby labels), from its point nearest the arm; if the arm is more than
+    /// [`FOLLOW_TOLERANCE`] steps off it, along a path planned from the current targets. `false`
+    /// (holding) if no plan is found.
+    fn step_along_new_plan(&mut self, arm: usize, q_pre: &[f64; NQ]) -> bool {
         let limits = self.step_limits();
         let start = self.targets[arm];
+        let folded = folded_pose(&self.scene.arm, arm);
+        self.targets[arm] = folded;
+        let goal = unwrap_to(&folded, q_pre, self.limited());
+        self.rng = ChaCha8Rng::seed_from_u64(self.options.seed);
+        let reference = self.plan_to(arm, &goal);
+        self.targets[arm] = start;
+        if let Some((trajectory, ..)) = reference {
+            let limited = |j| self.scene.arm.is_limited(j);
+            if let Some(q) = follow_path(&trajectory, arm, &start, &limits, limited) {
+                self.targets[arm] = q;
+                return true;
+            }
+        }
+        let Some((trajectory, ..)) = self.plan_to(arm, q_pre) else {
+            return false;
+        };
         self.targets[arm] = one_step_ahead(&trajectory, arm, &start, &limits);
+        true
     }
 }
 
@@ -143,6 +178,51 @@ fn limited_step(from: &[f64; NQ], to: &[f64; NQ], limits: &[f64; NQ]) -> [f64; N
         .map(|j| (to[j] - from[j]).abs() / limits[j])
         .fold(1.0, f64::max);
     std::array::from_fn(|j| from[j] + (to[j] - from[j]) / ratio)
+}
+
+/// One control step from `start` along `trajectory` (arm `arm`'s part, sampled every 10 ms): from
+/// the sample nearest `start` (largest joint difference in units of `limits`), toward the first later
+/// sample at least one step away, at most one step. `None` if the nearest sample is more than
+/// [`FOLLOW_TOLERANCE`] steps away.
+fn follow_path(
+    trajectory: &Trajectory,
+    arm: usize,
+    start: &[f64; NQ],
+    limits: &[f64; NQ],
+    limited: impl Fn(usize) -> bool,
+) -> Option<[f64; NQ]> {
+    let mut q = [0.0; 2 * NQ];
+    let mut qd = [0.0; 2 * NQ];
+    let samples = (trajectory.duration() / 0.01).ceil() as usize + 1;
+    let points: Vec<[f64; NQ]> = (0..samples)
+        .map(|i| {
+            trajectory.sample(
+                (i as f64 * 0.01).min(trajectory.duration()),
+                &mut q,
+                &mut qd,
+            );
+            let arm_q: [f64; NQ] = std::array::from_fn(|j| q[arm * NQ + j]);
+            unwrap_to(start, &arm_q, &limited)
+        })
+        .collect();
+    let steps = |p: &[f64; NQ]| {
+        (0..NQ)
+            .map(|j| (p[j] - start[j]).abs() / limits[j])
+            .fold(0.0, f64::max)
+    };
+    let (nearest, distance) = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (i, steps(p)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+    if distance > FOLLOW_TOLERANCE {
+        return None;
+    }
+    let ahead = points[nearest + 1..]
+        .iter()
+        .find(|p| steps(p) >= 1.0)
+        .unwrap_or(&points[samples - 1]);
+    Some(limited_step(start, ahead, limits))
 }
 
 /// Arm `arm`'s configuration on `trajectory` at the first time its largest joint change from `start`,

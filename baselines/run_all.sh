@@ -3,7 +3,7 @@
 #   bash baselines/run_all.sh            # every phase, in order (≈ 97 min of training on 2 cores)
 #   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | eval_models |
 #                                        #   dagger_joint | dagger_ee | bc_ppo | ppo_secure | ppo_reach_ee |
-#                                        #   eval_imitation | report
+#                                        #   dagger_secure_obs | eval_imitation | report
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -109,6 +109,9 @@ m.policy.optimizer = m.policy.optimizer_class(m.policy.parameters(), lr=1e-4); m
     ppo_secure)  # PPO on Secure-v0 (joint_delta): the main arm's channels fixed (hold still, gripper closed),
                  # a via point beside the worker in the shaping (configs/ppo_secure_via.json), 30 min
       rl_publish ppo secure srl_gym/Secure-v0 30 via joint ;;
+    dagger_secure_obs)  # DAgger on Secure-v0 (joint_delta) with observation-function approach labels
+                        # (expert approach_from_observation, memoryless stages 7-8), main arm held still
+      imitate dagger_secure_obs_joint dagger-obs-joint srl_gym/Secure-v0 0 20 ;;
     ppo_reach_ee)  # plain PPO on Reach-v0 in ee_delta (configs/ppo_reach_ee.json), 10 min
       rl_publish ppo reach srl_gym/Reach-v0 10 ee ee ;;
     eval_imitation)  # re-evaluate every committed imitation model (after an env change)

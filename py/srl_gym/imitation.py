@@ -369,6 +369,7 @@ def behaviour_cloning(
     features: str = "relative",
     final_learning_rate: float | None = None,
     channel_weights: Sequence[float] | None = None,
+    fixed_actions: dict[Any, float] | None = None,
 ) -> tuple[PPO, list[float]]:
     """Fits a PPO policy to (observation, expert action) pairs by supervised learning.
 
@@ -390,6 +391,10 @@ def behaviour_cloning(
             cosine over the ``batches`` steps (settles the fit at the end of each DAgger round).
         channel_weights: ``"mse"`` only: one weight per action channel (default all 1), e.g. to stress
             the orientation channels, whose small errors turn into posture drift.
+        fixed_actions: ``{channel: value}``: those channels of the policy's mean are set to the constant
+            value (their output weights zeroed, the bias set) and left out of the loss, e.g. the main
+            arm holding still with its gripper closed while the secondary arm approaches in Secure-v0
+            (``{0: 0, …, 6: 0, 7: 1}`` in ``joint_delta``), as ``baselines/train.py``'s ``fixed_actions``.
 
     Returns:
         The model and the loss of every gradient step.
@@ -416,6 +421,16 @@ def behaviour_cloning(
             raise ValueError(
                 f"channel_weights must be {actions.shape[1]} values >= 0, got {list(channel_weights)}"
             )
+    fixed = {int(k): float(v) for k, v in (fixed_actions or {}).items()}
+    if fixed:
+        bad = [k for k in fixed if not 0 <= k < actions.shape[1]]
+        if bad:
+            raise ValueError(f"fixed_actions channels {bad} are outside 0..{actions.shape[1] - 1}")
+        weights[list(fixed)] = 0.0  # no gradient reaches their rows, which keep the constants
+        with torch.no_grad():
+            for k, v in fixed.items():
+                policy.action_net.weight[k].zero_()
+                policy.action_net.bias[k].fill_(v)
     generator = torch.Generator().manual_seed(seed)
     optimizer = torch.optim.Adam(policy.parameters(), lr=learning_rate)
     low = learning_rate if final_learning_rate is None else float(final_learning_rate)

@@ -51,8 +51,11 @@ impl Expert {
         type Candidate = ([f64; NQ], Point3<f64>, UnitQuaternion<f64>, f64);
         let mut best: Option<Candidate> = None;
         for (k, rot) in grasp_candidates(arm).into_iter().enumerate() {
-            // Later candidates only if the preferred ones found nothing.
-            if k >= 2 && best.is_some() {
+            // Later candidates only if the preferred ones found nothing; per-observation labels take
+            // the first that works (the grasp and its flip by π about the approach axis are near-ties
+            // whose choice flips between nearby scenes, and with it the direction of J7's motion).
+            let first_only = self.options.approach_from_observation && k >= 1;
+            if (k >= 2 || first_only) && best.is_some() {
                 break;
             }
             let pre = goal - rot * Vector3::z() * self.options.pregrasp_height;
@@ -85,7 +88,14 @@ impl Expert {
                         s
                     }
                 };
-                let Some(q) = self.ik_world(arm, &pre, &rot, &seed, 4) else {
+                // (no random restarts for per-observation labels: the branch they land on differs
+                // between nearby scenes)
+                let restarts = if self.options.approach_from_observation {
+                    0
+                } else {
+                    4
+                };
+                let Some(q) = self.ik_world(arm, &pre, &rot, &seed, restarts) else {
                     continue;
                 };
                 let q = unwrap_to(&current, &q, self.limited());

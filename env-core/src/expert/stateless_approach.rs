@@ -26,7 +26,7 @@ use super::policy::{unwrap_to, Expert};
 
 /// Largest distance of the TCP from the descent line, and angle from a grasp orientation, at which the
 /// arm counts as descending (m, rad): beyond them it plans back to the pre-grasp pose.
-const DESCENT_TOLERANCE: (f64, f64) = (0.01, 0.05);
+const DESCENT_TOLERANCE: (f64, f64) = (0.02, 0.1);
 /// Clearance of the labels' planned paths from everything (m): twice the planner's 0.02, room for a
 /// learner's imitation error (0.06 leaves the folded start invalid).
 const LABEL_MARGIN: f64 = 0.04;
@@ -68,17 +68,17 @@ impl Expert {
             self.scene.set_grippers(open, [o.holds[2], o.holds[3]]);
             // Planned with more room than the planner's margin, so that a learner's imitation error
             // does not touch the worker; with the planner's own where that finds nothing.
+            // The pre-grasp pose at the planner's margin: at a larger one the preferred grasp
+            // orientation is valid in some scenes and not in others, and the route flips with it.
             let margin = self.scene.margin;
-            for m in [LABEL_MARGIN, margin] {
-                self.scene.margin = m;
-                self.rng = ChaCha8Rng::seed_from_u64(self.options.seed);
-                let pregrasp = self.pregrasp_ik(arm, &o.goal[arm]);
-                let planned = pregrasp.is_some_and(|(q_pre, _, _)| {
-                    let q_pre = unwrap_to(&observed[arm], &q_pre, self.limited());
-                    self.step_along_new_plan(arm, &q_pre)
-                });
-                if planned {
-                    break;
+            let pregrasp = self.pregrasp_ik(arm, &o.goal[arm]);
+            if let Some((q_pre, _, _)) = pregrasp {
+                let q_pre = unwrap_to(&observed[arm], &q_pre, self.limited());
+                for m in [LABEL_MARGIN, margin] {
+                    self.scene.margin = m;
+                    if self.step_along_new_plan(arm, &q_pre) {
+                        break;
+                    }
                 }
             }
             self.scene.margin = margin;

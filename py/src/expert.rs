@@ -36,9 +36,11 @@ pub struct Expert {
 #[pymethods]
 impl Expert {
     /// An expert for the environment `task` built with the config overrides `overrides_json`;
-    /// `options` sets numeric expert settings by name (`ExpertOptions::set`).
+    /// `options` sets numeric expert settings by name (`ExpertOptions::set`);
+    /// `approach_from_observation`: the approach computed from each observation alone (a labelling
+    /// mode for imitation, docs/expert.md).
     #[new]
-    #[pyo3(signature = (task_name, overrides_json="{}", seed=0, method_name="gd_rrt_connect", options=None))]
+    #[pyo3(signature = (task_name, overrides_json="{}", seed=0, method_name="gd_rrt_connect", options=None, approach_from_observation=false))]
     fn new(
         py: Python<'_>,
         task_name: &str,
@@ -46,6 +48,7 @@ impl Expert {
         seed: u64,
         method_name: &str,
         options: Option<&Bound<'_, PyDict>>,
+        approach_from_observation: bool,
     ) -> PyResult<Self> {
         let variant = task_variant(py, task_name)?;
         let method = method(py, method_name)?;
@@ -53,6 +56,7 @@ impl Expert {
         let mut expert_options = ExpertOptions {
             seed,
             method,
+            approach_from_observation,
             ..ExpertOptions::default()
         };
         for (key, value) in options.into_iter().flat_map(|d| d.iter()) {

@@ -40,6 +40,11 @@ class ExpertPolicy:
             them): ``velocity_scale``, ``max_acceleration``, ``pregrasp_height``, ``descend_time``,
             ``lookahead``, ``replan_threshold``, ``max_joint_jump``, ``null_space_step``,
             ``orientation_catch_up`` (docs/expert.md). ``None``: the study's expert.
+        approach_from_observation: compute every approach step from the observation alone (re-plan
+            from the observed joint targets with the RNG at its seed, one velocity-limited step along
+            the new path; descend and close by the observed distance to the grasp point): a labelling
+            mode for imitation learning, whose labels are a function of the observation (off by
+            default; docs/expert.md).
     """
 
     def __init__(
@@ -48,9 +53,11 @@ class ExpertPolicy:
         seed: int = 0,
         method: str = "gd_rrt_connect",
         options: dict[str, float] | None = None,
+        approach_from_observation: bool = False,
     ) -> None:
         self._experts = [
-            _core.Expert(task, cfg, seed + i, method, options) for i, (task, cfg) in enumerate(_spec(env))
+            _core.Expert(task, cfg, seed + i, method, options, approach_from_observation)
+            for i, (task, cfg) in enumerate(_spec(env))
         ]
 
     @property

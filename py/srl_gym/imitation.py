@@ -49,12 +49,22 @@ posture), which no function of the observation can fit. In the listed stages the
 reset before each label, which makes the label a function of the observation alone (the expert traces
 as well so: 5/5 episodes, 3–5 mm); stages that follow a plan (approach, secure) keep its memory.
 
-*Posture labels* (``expert_options``): a memoryless label says "keep the present orientation" where
-the tracer's schedule is not reachable within one smooth step, so a learner whose tool drifted off the
-schedule is never led back; on its own Trace-v0 rollouts the tool drifted ~0.6 (rot6) in the first
-stage, the arm then wound J2 through the shoulder singularity and lost the hand. The labelling
-expert's ``orientation_catch_up`` (rad per step) turns the label toward the schedule instead
-(docs/expert.md, *Labelling options*).
+*Posture labels* (``expert_options={"options": {"orientation_catch_up": 0.01}}``): a memoryless label
+says "keep the present orientation" where the tracer's schedule is not reachable within one smooth
+step, so a learner whose tool drifted off the schedule is never led back; on its own Trace-v0 rollouts
+the tool drifted ~0.6 (rot6) in the first stage, the arm then wound J2 through the shoulder
+singularity and lost the hand. The labelling expert's ``orientation_catch_up`` (rad per step) turns
+the label toward the schedule instead (docs/expert.md, *Labelling options*).
+
+*Approach labels* (``expert_options={"approach_from_observation": True, "seed": 0}``): the approach
+follows a trajectory planned once, timed from rest, so its label at a state depends on the plan's hidden
+time and on the route the seeded planner drew (measured on Secure-v0: from the same start and nearly the
+same goal, 20 episode seeds gave routes whose midpoints differ by 0.25–0.32 m, over the worker's
+shoulder, in front of it or below), and an expert reset before each label commands the first step of a
+trajectory at rest (|label| 0.005 against 0.3 on the demonstrations). With that option the expert
+re-plans from the observed joint targets with its RNG at its seed in every step and commands one
+velocity-limited step along the new path, and descends and closes by the observed distance to the grasp
+point: the label is a function of the observation (with ``memoryless_stages`` covering the stage).
 
 *Gradient steps*: ``batches_per_round`` is a floor; with ``epochs_per_round`` each round trains at least
 that many passes over the whole aggregate, so the fit keeps up with the growing data.
@@ -366,6 +376,7 @@ def behaviour_cloning(
     features: str = "relative",
     final_learning_rate: float | None = None,
     channel_weights: Sequence[float] | None = None,
+    fixed_actions: dict[Any, float] | None = None,
 ) -> tuple[PPO, list[float]]:
     """Fits a PPO policy to (observation, expert action) pairs by supervised learning.
 
@@ -387,6 +398,10 @@ def behaviour_cloning(
             cosine over the ``batches`` steps (settles the fit at the end of each DAgger round).
         channel_weights: ``"mse"`` only: one weight per action channel (default all 1), e.g. to stress
             the orientation channels, whose small errors turn into posture drift.
+        fixed_actions: ``{channel: value}``: those channels of the policy's mean are set to the constant
+            value (their output weights zeroed, the bias set) and left out of the loss, e.g. the main
+            arm holding still with its gripper closed while the secondary arm approaches in Secure-v0
+            (``{0: 0, …, 6: 0, 7: 1}`` in ``joint_delta``), as ``baselines/train.py``'s ``fixed_actions``.
 
     Returns:
         The model and the loss of every gradient step.
@@ -413,6 +428,16 @@ def behaviour_cloning(
             raise ValueError(
                 f"channel_weights must be {actions.shape[1]} values >= 0, got {list(channel_weights)}"
             )
+    fixed = {int(k): float(v) for k, v in (fixed_actions or {}).items()}
+    if fixed:
+        bad = [k for k in fixed if not 0 <= k < actions.shape[1]]
+        if bad:
+            raise ValueError(f"fixed_actions channels {bad} are outside 0..{actions.shape[1] - 1}")
+        weights[list(fixed)] = 0.0  # no gradient reaches their rows, which keep the constants
+        with torch.no_grad():
+            for k, v in fixed.items():
+                policy.action_net.weight[k].zero_()
+                policy.action_net.bias[k].fill_(v)
     generator = torch.Generator().manual_seed(seed)
     optimizer = torch.optim.Adam(policy.parameters(), lr=learning_rate)
     low = learning_rate if final_learning_rate is None else float(final_learning_rate)
@@ -518,7 +543,7 @@ def dagger(
     reset_options: dict[str, Any] | Sequence[dict[str, Any] | None] | None = None,
     memoryless_stages: Sequence[int] = (),
     epochs_per_round: float = 0.0,
-    expert_options: dict[str, float] | None = None,
+    expert_options: dict[str, Any] | None = None,
     **bc_kwargs: Any,
 ) -> DaggerResult:
     """Exact DAgger with the expert labelling every visited observation online.
@@ -547,8 +572,11 @@ def dagger(
             label, so that the label depends on the observation alone (module doc, *memoryless labels*).
         epochs_per_round: each round trains at least this many passes over the aggregate
             (``ceil(epochs × size / batch_size)`` steps when more than ``batches_per_round``).
-        expert_options: settings of the per-episode labelling experts (``ExpertPolicy(options=...)``,
-            only with ``expert=None``), e.g. ``{"null_space_step": 0.005}``: module doc, *posture labels*.
+        expert_options: keywords of the per-episode ``ExpertPolicy`` (``expert=None``), e.g.
+            ``{"approach_from_observation": True, "seed": 0}``: approach labels that are a function of
+            the observation, from one planner seed for every episode (module doc, *approach labels*);
+            ``seed`` there replaces the episode seed; ``{"options": {"orientation_catch_up": 0.01}}``:
+            tracing labels that lead a drifted tool back (module doc, *posture labels*).
         bc_kwargs: further :func:`behaviour_cloning` arguments (loss, batch_size, learning_rate, net_arch,
             features, final_learning_rate).
     """
@@ -599,7 +627,7 @@ def dagger(
                 ep_seed = seed + episode
                 episode += 1
                 if expert is None:
-                    ep_expert = ExpertPolicy(env, seed=ep_seed, options=expert_options)
+                    ep_expert = ExpertPolicy(env, **{"seed": ep_seed, **(expert_options or {})})
                 else:
                     ep_expert = expert
                     ep_expert.reset()

@@ -13,7 +13,9 @@ The config (JSON) holds ``env``, ``control_mode``, ``algo`` (``"bc"``: one round
 ``training_stages[k % len]``: a curriculum; validation keeps ``initial_stage``), and the
 :func:`srl_gym.imitation.behaviour_cloning` keywords under ``"bc"`` (``net_arch``, ``batch_size``,
 ``learning_rate``, ``final_learning_rate``, ``loss``, ``features``), and optional ``expert``: keywords of
-the labelling ``ExpertPolicy`` (e.g. ``{"approach_from_observation": true, "seed": 0}``). Training
+the labelling ``ExpertPolicy`` (e.g. ``{"approach_from_observation": true, "seed": 0}``), and optional
+``env_kwargs``: further ``gymnasium.make`` keywords of the training and validation envs (e.g.
+``{"perturbation": "mild"}``). Training
 episodes use seeds ``seed, seed + 1, …``.
 
 After every round the learner alone (deterministic) is run on ``val_episodes`` validation seeds
@@ -45,10 +47,13 @@ import gymnasium as gym
 import numpy as np
 
 
-def validate(model: Any, env_id: str, mode: str, episodes: int, seed: int, options: Any) -> dict[str, Any]:
-    """The learner alone (deterministic) on seeds ``seed …``: success rate, worst y–z tracing error
-    (``None`` if it never traced), median furthest stage, failure counts."""
-    env = gym.make(env_id, control_mode=mode)
+def validate(
+    model: Any, env_id: str, mode: str, episodes: int, seed: int, options: Any, env_kwargs: Any = None
+) -> dict[str, Any]:
+    """The learner alone (deterministic) on seeds ``seed …`` (in the env built with ``env_kwargs``):
+    success rate, worst y–z tracing error (``None`` if it never traced), median furthest stage, failure
+    counts."""
+    env = gym.make(env_id, control_mode=mode, **(env_kwargs or {}))
     successes, returns, errors, stages, failures = [], [], [], [], {}
     try:
         for k in range(episodes):
@@ -86,7 +91,8 @@ def select_model(out: Path, cfg: dict[str, Any], env_id: str, mode: str, seed: i
     episodes = int(cfg["selection_episodes"])
     scores = {}
     for name in ("best", "final"):
-        v = validate(PPO.load(out / f"{name}_model.zip", device="cpu"), env_id, mode, episodes, seed, options)
+        model = PPO.load(out / f"{name}_model.zip", device="cpu")
+        v = validate(model, env_id, mode, episodes, seed, options, cfg.get("env_kwargs"))
         err = v["val_max_tracking_error_yz_m"]
         scores[name] = {**v, "score": [v["val_success_rate"], -(err if err is not None else 1.0)]}
     picked = "best" if scores["best"]["score"] > scores["final"]["score"] else "final"
@@ -132,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
         nonlocal samples, best
         samples += record["steps"]
         wall_train = time.perf_counter() - t0
-        record.update(validate(model, env_id, mode, val_episodes, val_seed, options))
+        record.update(validate(model, env_id, mode, val_episodes, val_seed, options, cfg.get("env_kwargs")))
         err = record["val_max_tracking_error_yz_m"]
         score = (record["val_success_rate"], -(err if err is not None else 1.0))
         if record["round"] == 0 and record["beta"] == 1.0:
@@ -177,6 +183,7 @@ def main(argv: list[str] | None = None) -> int:
         memoryless_stages=cfg.get("memoryless_stages", ()),
         epochs_per_round=float(cfg.get("epochs_per_round", 0.0)),
         expert_options=cfg.get("expert"),
+        env_kwargs=cfg.get("env_kwargs"),
         **cfg.get("bc", {}),
     )
     wall = time.perf_counter() - t0

@@ -40,7 +40,7 @@ publish() {  # label env-id seed: commit the run's best (DAgger) and round-0 (BC
   cp "$RUNS/$run/bc_model.zip" "baselines/models/$bc.zip"
   $PY -c "import json,sys; t=json.load(open(sys.argv[1])); json.dump({**t, **t['bc'], 'algo': 'bc'}, open(sys.argv[2], 'w'), indent=2)" \
     "$RUNS/$run/train.json" "$RES/train_$bc.json"
-  evaluate_model "$bc" "$2" bc "$3"
+  evaluate_model "$bc" "$2" "$(label_of "${bc%%_*}")" "$3"   # bc, or bc-obs for dagger-obs-…
 }
 
 label_of() {  # run-name prefix -> table label: the control mode (-joint / -ee) is a column of its own

@@ -544,6 +544,7 @@ def dagger(
     memoryless_stages: Sequence[int] = (),
     epochs_per_round: float = 0.0,
     expert_options: dict[str, Any] | None = None,
+    env_kwargs: dict[str, Any] | None = None,
     **bc_kwargs: Any,
 ) -> DaggerResult:
     """Exact DAgger with the expert labelling every visited observation online.
@@ -577,6 +578,9 @@ def dagger(
             the observation, from one planner seed for every episode (module doc, *approach labels*);
             ``seed`` there replaces the episode seed; ``{"options": {"orientation_catch_up": 0.01}}``:
             tracing labels that lead a drifted tool back (module doc, *posture labels*).
+        env_kwargs: further ``gymnasium.make`` keywords of the env the mixture runs in, e.g.
+            ``{"perturbation": "mild"}`` to learn from perturbed episodes (the expert reads the same
+            perturbed observations and knows the configured sensor model, as when it acts alone).
         bc_kwargs: further :func:`behaviour_cloning` arguments (loss, batch_size, learning_rate, net_arch,
             features, final_learning_rate).
     """
@@ -617,7 +621,7 @@ def dagger(
             model=model,
             **bc_kwargs,
         )
-    env = gym.make(env_id, control_mode=control_mode)
+    env = gym.make(env_id, control_mode=control_mode, **(env_kwargs or {}))
     history: list[dict[str, Any]] = []
     episode = 0
     try:

@@ -246,3 +246,32 @@ def test_memoryless_stages_label_with_an_expert_reset_before_each_label():
         imitation.dagger(ENV, rounds=1, memoryless_stages=[9])
     with pytest.raises(ValueError, match="reset_options must not be an empty list"):
         imitation.dagger(ENV, rounds=1, reset_options=[])
+
+
+def test_env_kwargs_and_tracing_options_reach_the_mixture_and_its_labeller():
+    """``env_kwargs`` build the mixture's env (here perturbed: its first observation is the perturbed
+    env's reset, not the plain one's), and ``expert_options`` the labelling expert (its labels are a
+    fresh expert's with those options, reset before each label in the memoryless stages)."""
+    trace, seed, options = "srl_gym/Trace-v0", 7, {"options": {"orientation_catch_up": 0.01}}
+    result = imitation.dagger(
+        trace,
+        rounds=1,
+        episodes_per_round=1,
+        batches_per_round=2,
+        seed=seed,
+        control_mode="ee_delta",
+        memoryless_stages=(3, 4, 5, 6),
+        expert_options=options,
+        env_kwargs={"perturbation": "mild"},
+        **SMALL,
+    )
+    mild = gym.make(trace, control_mode="ee_delta", perturbation="mild")
+    plain = gym.make(trace, control_mode="ee_delta")
+    np.testing.assert_array_equal(result.observations[0], mild.reset(seed=seed)[0])
+    assert not np.array_equal(result.observations[0], plain.reset(seed=seed)[0])
+    fresh = srl_gym.ExpertPolicy(mild, seed=seed, **options)
+    for row in range(0, len(result.observations), 97):
+        fresh.reset()
+        np.testing.assert_array_equal(result.labels[row], fresh.predict(result.observations[row])[0])
+    with pytest.raises(ValueError, match="expert=None"):
+        imitation.dagger(trace, expert=fresh, rounds=1, expert_options=options)

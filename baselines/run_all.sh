@@ -2,8 +2,8 @@
 # Reproduces baselines/results/ (the runs of baselines/README.md), two training processes at a time.
 #   bash baselines/run_all.sh            # every phase, in order (≈ 97 min of training on 2 cores)
 #   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | eval_models |
-#                                        #   dagger_joint | dagger_ee | bc_ppo | bc_ppo_ee | ppo_secure | ppo_reach_ee |
-#                                        #   dagger_secure_obs | eval_imitation | report
+#                                        #   dagger_joint | dagger_ee | dagger_mild | bc_ppo | bc_ppo_ee | ppo_secure |
+#                                        #   ppo_reach_ee | dagger_secure_obs | eval_imitation | report
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -94,7 +94,8 @@ phase() {
       imitate dagger_reach_joint dagger-joint srl_gym/Reach-v0 0 6 ;;
     dagger_ee)     # the same in ee_delta (task space), one at a time
       imitate dagger_reach_ee dagger-ee srl_gym/Reach-v0 0 4
-      imitate dagger_trace_ee_catchup dagger-ee srl_gym/Trace-v0 0 30   # memoryless + catch-up labels (20 min)
+      imitate dagger_trace_ee_catchup dagger-ee srl_gym/Trace-v0 0 30   # memoryless + catch-up labels (15 min)
+      imitate dagger_trace_ee_catchup dagger-ee srl_gym/Trace-v0 1 30   # its second training seed
       imitate dagger_secure_ee dagger-ee srl_gym/Secure-v0 0 8
       imitate dagger_assembly_ee dagger-ee srl_gym/Assembly-v0 0 8 ;;
     bc_ppo)  # PPO fine-tuning from the Reach-v0 DAgger model (joint_delta): small log std, value warm-up, lr 1e-4
@@ -106,6 +107,12 @@ m.policy.optimizer = m.policy.optimizer_class(m.policy.parameters(), lr=1e-4); m
         "$RUNS/ppo-bcinit_reach_s0/final_model.zip" baselines/models/bc-ppo-joint_reach_s0.zip
       cp "$RUNS/ppo-bcinit_reach_s0/train.json" "$RES/train_bc-ppo-joint_reach_s0.json"
       evaluate_model bc-ppo-joint_reach_s0 srl_gym/Reach-v0 bc-ppo 0 ;;
+    dagger_mild)  # the Trace-v0 DAgger-ee recipe in the perturbed env (perturbation "mild"), 15 min
+      imitate dagger_trace_ee_mild dagger-mild-ee srl_gym/Trace-v0 0 30
+      $PY -m srl_gym.cli evaluate --policy baselines/models/dagger-mild-ee_trace_s0.zip --env srl_gym/Trace-v0 \
+        --episodes 100 --seed 10000 --perturbation mild --json results/robustness/eval_dagger-mild-ee_trace_mild.json
+      $PY -m srl_gym.cli evaluate --policy baselines/models/dagger-ee_trace_s0.zip --env srl_gym/Trace-v0 \
+        --episodes 100 --seed 10000 --perturbation mild --json results/robustness/eval_dagger-ee_trace_mild.json ;;
     bc_ppo_ee)  # the same fine-tuning in ee_delta, from the Reach-v0 DAgger-ee model (10 min)
       train ppo reach srl_gym/Reach-v0 0 10 ee-bcinit
       rm "$RES/eval_ppo-ee-bcinit_reach_s0.json"  # train's 20-episode check; the committed zip gets 100 below

@@ -34,6 +34,7 @@ publish() {  # label env-id seed: commit the run's best (DAgger) and round-0 (BC
   mkdir -p baselines/models
   cp "$RUNS/$run/best_model.zip" "baselines/models/$run.zip"  # best on validation seeds 5000.., not eval
   cp "$RUNS/$run/train.json" "$RES/train_$run.json"
+  cp "$RUNS/$run/progress.csv" "$RES/progress_$run.csv"   # its learning curve (plot.py)
   evaluate_model "$run" "$2" "$(label_of "$1")" "$3"
   # round 0 (pure expert data) is behaviour cloning: the BC row, with its own wall time and samples
   local bc=bc${1#dagger}_${env}_s$3

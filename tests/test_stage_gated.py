@@ -87,3 +87,16 @@ def test_a_manifest_evaluates_like_its_model(tmp_path):
         assert composite["episodes"][0][key] == single["episodes"][0][key], key
     with pytest.raises(ValueError, match="the env is in 'joint_delta'"):
         StageGatedPolicy.load(path, gym.make("srl_gym/Trace-v0"))
+
+
+MANIFESTS = sorted((ROOT / "baselines" / "models").glob("*.json"))
+
+
+@pytest.mark.parametrize("path", MANIFESTS, ids=[p.stem for p in MANIFESTS])
+def test_committed_manifests_name_committed_models_of_their_control_mode(path):
+    from srl_gym.evaluate import control_mode_of
+
+    manifest = read_manifest(path)
+    for model in set(manifest["by_stage"].values()):
+        assert Path(model).is_file(), model
+        assert control_mode_of(model) == manifest["control_mode"], model

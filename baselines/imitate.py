@@ -82,6 +82,13 @@ def validate(
     }
 
 
+def score(v: dict[str, Any]) -> list[float]:
+    """How a validation ranks models: success rate first, then the lower worst tracing error (an
+    episode that never traced counts as 1 m)."""
+    err = v["val_max_tracking_error_yz_m"]
+    return [v["val_success_rate"], -(err if err is not None else 1.0)]
+
+
 def select_model(out: Path, cfg: dict[str, Any], env_id: str, mode: str, seed: int, options: Any) -> dict:
     """The best round's model against the last round's, on ``selection_episodes`` further validation
     seeds from ``seed`` (ten validation seeds per round rank rounds coarsely: one episode is 10 %):
@@ -93,8 +100,7 @@ def select_model(out: Path, cfg: dict[str, Any], env_id: str, mode: str, seed: i
     for name in ("best", "final"):
         model = PPO.load(out / f"{name}_model.zip", device="cpu")
         v = validate(model, env_id, mode, episodes, seed, options, cfg.get("env_kwargs"))
-        err = v["val_max_tracking_error_yz_m"]
-        scores[name] = {**v, "score": [v["val_success_rate"], -(err if err is not None else 1.0)]}
+        scores[name] = {**v, "score": score(v)}
     picked = "best" if scores["best"]["score"] > scores["final"]["score"] else "final"
     return {"seeds": [seed, seed + episodes - 1], "picked": picked, **scores}
 
@@ -140,13 +146,13 @@ def main(argv: list[str] | None = None) -> int:
         wall_train = time.perf_counter() - t0
         record.update(validate(model, env_id, mode, val_episodes, val_seed, options, cfg.get("env_kwargs")))
         err = record["val_max_tracking_error_yz_m"]
-        score = (record["val_success_rate"], -(err if err is not None else 1.0))
+        rank = score(record)
         if record["round"] == 0 and record["beta"] == 1.0:
             # round 0 with beta 1 is behaviour cloning on pure expert episodes: the BC row of the table
             model.save(out / "bc_model.zip")
             bc_record.update(wall_s=wall_train, samples=samples)
-        if not best or score >= best["score"]:  # ties: the later round, trained on more data
-            best = {"score": score, "round": record["round"], "wall_s": wall_train, "samples": samples}
+        if not best or rank >= best["score"]:  # ties: the later round, trained on more data
+            best = {"score": rank, "round": record["round"], "wall_s": wall_train, "samples": samples}
             model.save(out / "best_model.zip")
         rows.append(
             {

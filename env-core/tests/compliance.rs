@@ -2,11 +2,15 @@
 //! behaviour), the admittance offset follows the tube's pushes and stays bounded, the state round-trips
 //! through `get_state`/`set_state`, bad values are rejected by name, and episodes are deterministic.
 
-use env_core::env::{Compliance, Env, EnvConfig, ResetOptions, StepResult, ACTION_SIZE};
+use env_core::env::{Compliance, Env, EnvConfig, ResetOptions, ACTION_SIZE};
 use env_core::error::Error;
 use env_core::expert::{Expert, ExpertOptions};
 use env_core::task::TaskVariant;
 use nalgebra::Vector3;
+
+#[path = "support/expert_episode.rs"]
+mod expert_episode;
+use expert_episode::expert_episode;
 
 fn env(overrides: &str) -> Env {
     Env::new(EnvConfig::from_overrides(TaskVariant::Trace, overrides).unwrap()).unwrap()
@@ -16,19 +20,9 @@ fn env(overrides: &str) -> Env {
 const PUSHED: &str = r#"{"compliance": "admittance", "perturbation": {"tube_impulse_rate": 3.0,
     "tube_impulse_force": 40.0, "tube_impulse_duration": 0.3}}"#;
 
-/// The expert's episode of `seed` in `env`, calling `each` after every step.
-fn expert_episode(env: &mut Env, seed: u64, mut each: impl FnMut(&Env, &StepResult)) {
-    let mut expert = Expert::new(env.config(), ExpertOptions::default()).unwrap();
-    env.reset(seed, ResetOptions::default()).unwrap();
-    let mut action = [0.0f32; ACTION_SIZE];
-    loop {
-        expert.act(env.observation(), &mut action);
-        let r = env.step(&action).unwrap();
-        each(env, &r);
-        if r.terminated || r.truncated {
-            break;
-        }
-    }
+/// The study's expert for `env`.
+fn expert_of(env: &Env) -> Expert {
+    Expert::new(env.config(), ExpertOptions::default()).unwrap()
 }
 
 fn main_offset(env: &Env) -> Vector3<f64> {
@@ -52,7 +46,8 @@ fn the_offset_yields_to_pushes_and_stays_bounded() {
     let max = e.config().compliance.max_offset;
     let (mut along, mut against, mut largest) = (0, 0, 0.0f64);
     for seed in 0..3 {
-        expert_episode(&mut e, seed, |env, _| {
+        let mut expert = expert_of(&e);
+        expert_episode(&mut e, &mut expert, seed, |env, _, _| {
             let state = env.state().unwrap();
             let x = main_offset(env);
             largest = largest.max(x.norm());
@@ -96,7 +91,7 @@ fn without_load_changes_the_offset_is_zero() {
 #[test]
 fn the_state_round_trips_and_episodes_are_deterministic() {
     let mut a = env(PUSHED);
-    let mut expert = Expert::new(a.config(), ExpertOptions::default()).unwrap();
+    let mut expert = expert_of(&a);
     a.reset(2, ResetOptions::default()).unwrap();
     let mut action = [0.0f32; ACTION_SIZE];
     for _ in 0..60 {
@@ -118,8 +113,10 @@ fn the_state_round_trips_and_episodes_are_deterministic() {
     // The same seed twice gives the same episode.
     let (mut c, mut d) = (env(PUSHED), env(PUSHED));
     let (mut rc, mut rd) = (Vec::new(), Vec::new());
-    expert_episode(&mut c, 5, |_, r| rc.push(r.clone()));
-    expert_episode(&mut d, 5, |_, r| rd.push(r.clone()));
+    let mut expert = expert_of(&c);
+    expert_episode(&mut c, &mut expert, 5, |_, _, r| rc.push(r.clone()));
+    let mut expert = expert_of(&d);
+    expert_episode(&mut d, &mut expert, 5, |_, _, r| rd.push(r.clone()));
     assert_eq!(rc, rd);
 }
 

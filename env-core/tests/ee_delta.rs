@@ -14,6 +14,10 @@ use nalgebra::{Isometry3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+#[path = "support/expert_episode.rs"]
+mod expert_episode;
+use expert_episode::expert_episode;
+
 const ZERO: [f32; ACTION_SIZE] = [0.0; ACTION_SIZE];
 
 fn ee_config(task: TaskVariant) -> EnvConfig {
@@ -329,15 +333,7 @@ fn expert_succeeds_in_ee_delta() {
         let config = ee_config(task);
         let mut env = Env::new(config.clone()).unwrap();
         let mut expert = Expert::new(&config, ExpertOptions::default()).unwrap();
-        env.reset(10_000, ResetOptions::default()).unwrap();
-        let mut action = ZERO;
-        loop {
-            expert.act(env.observation(), &mut action);
-            let r = env.step(&action).unwrap();
-            if r.terminated || r.truncated {
-                break;
-            }
-        }
+        expert_episode(&mut env, &mut expert, 10_000, |_, _, _| {});
         let s = env.state().unwrap();
         assert!(s.status.success, "{task:?}: {:?}", s.status.failure);
         assert!(

@@ -9,6 +9,10 @@ use env_core::expert::{Expert, ExpertOptions};
 use env_core::model::NQ;
 use env_core::task::TaskVariant;
 
+#[path = "support/expert_episode.rs"]
+mod expert_episode;
+use expert_episode::expert_episode;
+
 const TASKS: [TaskVariant; 4] = [
     TaskVariant::Reach,
     TaskVariant::Trace,
@@ -87,15 +91,7 @@ fn expert_success_in_ee_delta() {
         let mut worst: f64 = 0.0;
         for seed in 10_000..10_000 + seeds {
             let mut expert = Expert::new(&config, ExpertOptions::default()).unwrap();
-            env.reset(seed, ResetOptions::default()).unwrap();
-            let mut action = [0.0f32; ACTION_SIZE];
-            loop {
-                expert.act(env.observation(), &mut action);
-                let r = env.step(&action).unwrap();
-                if r.terminated || r.truncated {
-                    break;
-                }
-            }
+            expert_episode(&mut env, &mut expert, seed, |_, _, _| {});
             let st = env.state().unwrap();
             ok += usize::from(st.status.success);
             worst = worst.max(st.metrics.max_tracking_error_yz);

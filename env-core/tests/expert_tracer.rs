@@ -4,10 +4,14 @@
 //! step against 0.024) and the episode was lost at 55.8 mm. The tracer's joint targets must never
 //! move faster than the joints, and the gripper must stay on the hand.
 
-use env_core::env::{Env, EnvConfig, ResetOptions, ACTION_SIZE};
+use env_core::env::{Env, EnvConfig};
 use env_core::expert::{Expert, ExpertOptions};
 use env_core::model::{ArmModel, NQ};
 use env_core::task::TaskVariant;
+
+#[path = "support/expert_episode.rs"]
+mod expert_episode;
+use expert_episode::expert_episode;
 
 /// Runs the expert on `Trace-v0` seed `seed`; returns (success, largest y–z error in m, largest
 /// tracing step of the main arm's targets as a fraction of its velocity-limited step).
@@ -17,15 +21,10 @@ fn trace_episode(seed: u64) -> (bool, f64, f64) {
     let max_step = ArmModel::gen3().velocity_limit.map(|v| v * control_dt);
     let mut env = Env::new(config.clone()).unwrap();
     let mut expert = Expert::new(&config, ExpertOptions::default()).unwrap();
-    expert.reset();
-    env.reset(seed, ResetOptions::default()).unwrap();
-    let mut action = [0.0f32; ACTION_SIZE];
     let mut previous: Option<[f64; NQ]> = None;
     let mut largest: f64 = 0.0;
-    loop {
-        expert.act(env.observation(), &mut action);
+    expert_episode(&mut env, &mut expert, seed, |_, expert, r| {
         let targets = expert.targets()[0];
-        let r = env.step(&action).unwrap();
         // Only while the main gripper traces (the error is defined): the approach is planned.
         if r.info.tracking_error_yz.is_finite() {
             if let Some(p) = previous {
@@ -37,10 +36,7 @@ fn trace_episode(seed: u64) -> (bool, f64, f64) {
         } else {
             previous = None;
         }
-        if r.terminated || r.truncated {
-            break;
-        }
-    }
+    });
     let st = env.state().unwrap();
     (st.status.success, st.metrics.max_tracking_error_yz, largest)
 }

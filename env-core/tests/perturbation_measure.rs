@@ -5,9 +5,13 @@
 //! the expert's estimation options to switch off (`filter_mocap`, `compensate_latency`). It prints,
 //! not asserts.
 
-use env_core::env::{Env, EnvConfig, ResetOptions, ACTION_SIZE};
+use env_core::env::{Env, EnvConfig};
 use env_core::expert::{Expert, ExpertOptions};
 use env_core::task::TaskVariant;
+
+#[path = "support/expert_episode.rs"]
+mod expert_episode;
+use expert_episode::expert_episode;
 
 fn var(name: &str, default: &str) -> String {
     std::env::var(name).unwrap_or_else(|_| default.to_string())
@@ -45,16 +49,7 @@ fn expert_under_perturbation() {
     let mut expert = Expert::new(&config, options).unwrap();
     let (mut ok, mut errors) = (0, vec![]);
     for seed in first..first + episodes {
-        expert.reset();
-        env.reset(seed, ResetOptions::default()).unwrap();
-        let mut action = [0.0f32; ACTION_SIZE];
-        loop {
-            expert.act(env.observation(), &mut action);
-            let r = env.step(&action).unwrap();
-            if r.terminated || r.truncated {
-                break;
-            }
-        }
+        expert_episode(&mut env, &mut expert, seed, |_, _, _| {});
         let st = env.state().unwrap();
         ok += usize::from(st.status.success);
         let e = st.metrics.max_tracking_error_yz;

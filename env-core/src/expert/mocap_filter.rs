@@ -194,6 +194,24 @@ mod tests {
         o
     }
 
+    /// A filter for a tracker with 1 mm position and 0.01 m/s velocity noise, and a seeded RNG.
+    fn noisy_tracker_filter(seed: u64) -> (MocapFilter, ChaCha8Rng) {
+        let p = Perturbation {
+            hand_position_noise: 1e-3,
+            hand_velocity_noise: 0.01,
+            ..Perturbation::NONE
+        };
+        (
+            MocapFilter::new(&p, DT).unwrap(),
+            ChaCha8Rng::seed_from_u64(seed),
+        )
+    }
+
+    /// Unit Gaussian noise on each axis.
+    fn gauss3(rng: &mut ChaCha8Rng) -> Vector3<f64> {
+        Vector3::new(gauss(rng), gauss(rng), gauss(rng))
+    }
+
     #[test]
     fn is_not_built_without_position_noise_or_dropouts() {
         let p = Perturbation {
@@ -230,17 +248,9 @@ mod tests {
 
     #[test]
     fn sees_a_manoeuvre_and_not_the_velocity_noise() {
-        let p = Perturbation {
-            hand_position_noise: 1e-3,
-            hand_velocity_noise: 0.01,
-            ..Perturbation::NONE
-        };
-        let mut f = MocapFilter::new(&p, DT).unwrap();
-        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let (mut f, mut rng) = noisy_tracker_filter(5);
         let start = Point3::new(0.3, -0.2, 1.0);
-        let mut noisy = |v: Vector3<f64>| {
-            v + Vector3::new(gauss(&mut rng), gauss(&mut rng), gauss(&mut rng)) * 0.01
-        };
+        let mut noisy = |v: Vector3<f64>| v + gauss3(&mut rng) * 0.01;
         let steady = Vector3::new(0.1, 0.2, 0.0);
         for _ in 0..200 {
             f.update(&mut observed(start, noisy(steady), 0.0));
@@ -255,19 +265,13 @@ mod tests {
 
     #[test]
     fn reduces_the_position_noise_of_a_moving_hand() {
-        let p = Perturbation {
-            hand_position_noise: 1e-3,
-            hand_velocity_noise: 0.01,
-            ..Perturbation::NONE
-        };
-        let mut f = MocapFilter::new(&p, DT).unwrap();
-        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (mut f, mut rng) = noisy_tracker_filter(3);
         let v = Vector3::new(0.05, 0.2, 0.1);
         let (mut raw, mut filtered) = (0.0, 0.0);
         for k in 0..500 {
             let truth = Point3::new(0.3, -0.2, 1.0) + v * (k as f64 * DT);
-            let noise = Vector3::new(gauss(&mut rng), gauss(&mut rng), gauss(&mut rng)) * 1e-3;
-            let vel_noise = Vector3::new(gauss(&mut rng), gauss(&mut rng), gauss(&mut rng)) * 0.01;
+            let noise = gauss3(&mut rng) * 1e-3;
+            let vel_noise = gauss3(&mut rng) * 0.01;
             let mut o = observed(truth + noise, v + vel_noise, 0.0);
             f.update(&mut o);
             if k >= 50 {

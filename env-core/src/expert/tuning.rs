@@ -10,17 +10,70 @@ use crate::error::{Error, Result};
 
 use super::policy::ExpertOptions;
 
-/// The settable fields: name and allowed range (inclusive).
-const TUNABLE: [(&str, f64, f64); 9] = [
-    ("velocity_scale", 0.01, 1.0),
-    ("max_acceleration", 0.01, 100.0),
-    ("pregrasp_height", 0.0, 0.5),
-    ("descend_time", 0.05, 10.0),
-    ("lookahead", 0.0, 0.5),
-    ("replan_threshold", 0.0, 10.0),
-    ("max_joint_jump", 0.001, 1.0),
-    ("null_space_step", 0.0, 0.1),
-    ("orientation_catch_up", 0.0, 0.5),
+/// A settable field: its name, allowed range (inclusive) and where it lives.
+struct Tunable {
+    name: &'static str,
+    low: f64,
+    high: f64,
+    field: fn(&mut ExpertOptions) -> &mut f64,
+}
+
+/// The settable fields, one row each (the only list of them).
+const TUNABLE: [Tunable; 9] = [
+    Tunable {
+        name: "velocity_scale",
+        low: 0.01,
+        high: 1.0,
+        field: |o| &mut o.velocity_scale,
+    },
+    Tunable {
+        name: "max_acceleration",
+        low: 0.01,
+        high: 100.0,
+        field: |o| &mut o.max_acceleration,
+    },
+    Tunable {
+        name: "pregrasp_height",
+        low: 0.0,
+        high: 0.5,
+        field: |o| &mut o.pregrasp_height,
+    },
+    Tunable {
+        name: "descend_time",
+        low: 0.05,
+        high: 10.0,
+        field: |o| &mut o.descend_time,
+    },
+    Tunable {
+        name: "lookahead",
+        low: 0.0,
+        high: 0.5,
+        field: |o| &mut o.lookahead,
+    },
+    Tunable {
+        name: "replan_threshold",
+        low: 0.0,
+        high: 10.0,
+        field: |o| &mut o.replan_threshold,
+    },
+    Tunable {
+        name: "max_joint_jump",
+        low: 0.001,
+        high: 1.0,
+        field: |o| &mut o.max_joint_jump,
+    },
+    Tunable {
+        name: "null_space_step",
+        low: 0.0,
+        high: 0.1,
+        field: |o| &mut o.null_space_step,
+    },
+    Tunable {
+        name: "orientation_catch_up",
+        low: 0.0,
+        high: 0.5,
+        field: |o| &mut o.orientation_catch_up,
+    },
 ];
 
 impl ExpertOptions {
@@ -28,7 +81,7 @@ impl ExpertOptions {
     pub fn tunable_names() -> String {
         TUNABLE
             .iter()
-            .map(|(n, lo, hi)| format!("{n} in [{lo}, {hi}]"))
+            .map(|t| format!("{} in [{}, {}]", t.name, t.low, t.high))
             .collect::<Vec<_>>()
             .join(", ")
     }
@@ -37,49 +90,22 @@ impl ExpertOptions {
     /// (or not finite) are an [`Error::InvalidOption`] naming the allowed ones; on error nothing
     /// changes.
     pub fn set(&mut self, name: &str, value: f64) -> Result<()> {
-        let Some(&(_, lo, hi)) = TUNABLE.iter().find(|(n, _, _)| *n == name) else {
+        let Some(t) = TUNABLE.iter().find(|t| t.name == name) else {
             return Err(Error::InvalidOption {
                 name: "expert option".into(),
                 value: name.into(),
                 allowed: Self::tunable_names(),
             });
         };
-        if !(value.is_finite() && (lo..=hi).contains(&value)) {
+        if !(value.is_finite() && (t.low..=t.high).contains(&value)) {
             return Err(Error::InvalidOption {
                 name: name.into(),
                 value: value.to_string(),
-                allowed: format!("a number in [{lo}, {hi}]"),
+                allowed: format!("a number in [{}, {}]", t.low, t.high),
             });
         }
-        let field = match name {
-            "velocity_scale" => &mut self.velocity_scale,
-            "max_acceleration" => &mut self.max_acceleration,
-            "pregrasp_height" => &mut self.pregrasp_height,
-            "descend_time" => &mut self.descend_time,
-            "lookahead" => &mut self.lookahead,
-            "replan_threshold" => &mut self.replan_threshold,
-            "max_joint_jump" => &mut self.max_joint_jump,
-            "null_space_step" => &mut self.null_space_step,
-            _ => &mut self.orientation_catch_up,
-        };
-        *field = value;
+        *(t.field)(self) = value;
         Ok(())
-    }
-
-    /// The numeric field `name` (as [`ExpertOptions::set`] names them).
-    pub fn get(&self, name: &str) -> Option<f64> {
-        Some(match name {
-            "velocity_scale" => self.velocity_scale,
-            "max_acceleration" => self.max_acceleration,
-            "pregrasp_height" => self.pregrasp_height,
-            "descend_time" => self.descend_time,
-            "lookahead" => self.lookahead,
-            "replan_threshold" => self.replan_threshold,
-            "max_joint_jump" => self.max_joint_jump,
-            "null_space_step" => self.null_space_step,
-            "orientation_catch_up" => self.orientation_catch_up,
-            _ => return None,
-        })
     }
 }
 
@@ -87,19 +113,27 @@ impl ExpertOptions {
 mod tests {
     use super::*;
 
+    /// Every field's value, in table order.
+    fn values(o: &ExpertOptions) -> Vec<f64> {
+        let mut o = o.clone();
+        TUNABLE.iter().map(|t| *(t.field)(&mut o)).collect()
+    }
+
     #[test]
-    fn every_tunable_name_round_trips_through_set_and_get() {
-        for (name, lo, hi) in TUNABLE {
+    fn each_name_sets_its_own_field_and_no_other() {
+        for (k, t) in TUNABLE.iter().enumerate() {
             let mut o = ExpertOptions::default();
-            let v = 0.5 * (lo + hi);
-            o.set(name, v).unwrap();
-            assert_eq!(o.get(name), Some(v), "{name}");
-            // the other fields are untouched
-            let d = ExpertOptions::default();
-            for (other, _, _) in TUNABLE.iter().filter(|(n, _, _)| *n != name) {
-                assert_eq!(o.get(other), d.get(other), "{name} changed {other}");
-            }
+            let v = 0.5 * (t.low + t.high);
+            o.set(t.name, v).unwrap();
+            let mut expected = values(&ExpertOptions::default());
+            expected[k] = v;
+            assert_eq!(values(&o), expected, "{}", t.name);
         }
+        let mut o = ExpertOptions::default();
+        o.set("orientation_catch_up", 0.01).unwrap();
+        assert_eq!(o.orientation_catch_up, 0.01);
+        o.set("velocity_scale", 0.3).unwrap();
+        assert_eq!(o.velocity_scale, 0.3);
     }
 
     #[test]
@@ -111,7 +145,6 @@ mod tests {
             let e = o.set("null_space_step", bad).unwrap_err().to_string();
             assert!(e.contains("null_space_step"), "{e}");
         }
-        assert_eq!(o.get("null_space_step"), Some(0.0));
-        assert_eq!(o.get("nope"), None);
+        assert_eq!(values(&o), values(&ExpertOptions::default()));
     }
 }

@@ -5,7 +5,8 @@
     python baselines/evaluate.py --policy baselines/runs/ppo_reach_s0/final_model.zip --env srl_gym/Reach-v0 \
         --episodes 20 --label ppo --train-seed 0 --json baselines/results/eval_ppo_reach_s0.json
 
-``--policy`` is ``expert``, ``random``, ``zero`` or a saved PPO/SAC ``.zip``. This wraps
+``--policy`` is ``expert``, ``random``, ``zero``, ``teacher:NAME`` (:mod:`srl_gym.teachers`) or a saved
+PPO/SAC ``.zip``. This wraps
 :func:`srl_gym.evaluate.evaluate` (success rate, return, largest y–z tracing error, robot–human contacts,
 episode length) and adds ``label`` / ``train_seed`` to the summary for :mod:`results`.
 Evaluation seeds default to 10000.. (disjoint from the training seeds 0..).
@@ -26,6 +27,8 @@ EVAL_SEED = 10_000
 def label_of(policy: str) -> str:
     if policy in ("expert", "random", "zero"):
         return policy
+    if policy.startswith("teacher:"):
+        return "teacher"
     cfg = Path(policy).resolve().parent / "config.json"
     if cfg.exists():
         c = json.loads(cfg.read_text())

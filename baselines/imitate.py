@@ -15,7 +15,13 @@ The config (JSON) holds ``env``, ``control_mode``, ``algo`` (``"bc"``: one round
 ``learning_rate``, ``final_learning_rate``, ``loss``, ``features``), and optional ``expert``: keywords of
 the labelling ``ExpertPolicy`` (e.g. ``{"approach_from_observation": true, "seed": 0}``), and optional
 ``env_kwargs``: further ``gymnasium.make`` keywords of the training and validation envs (e.g.
-``{"perturbation": "mild"}``). Training
+``{"perturbation": "mild"}``), and optional ``teacher``: ``{"name": ..., keywords}`` of a scripted
+teacher of :mod:`srl_gym.teachers` that labels instead of the expert (``expert`` must then be absent),
+optional ``context``: a stage map like a stage-gated manifest's (``{"1": "hold", "2": "model.zip",
+"7-8": "other.zip"}``, :mod:`srl_gym.stage_gated`) of fixed skills that act, unlabelled, in those
+stages, in training and in validation (the learner is trained in the states they leave, and validated on
+the whole chain), and optional ``init_from``: a model zip to continue from (its normalisation kept).
+Training
 episodes use seeds ``seed, seed + 1, …``.
 
 After every round the learner alone (deterministic) is run on ``val_episodes`` validation seeds
@@ -48,11 +54,18 @@ import numpy as np
 
 
 def validate(
-    model: Any, env_id: str, mode: str, episodes: int, seed: int, options: Any, env_kwargs: Any = None
+    model: Any,
+    env_id: str,
+    mode: str,
+    episodes: int,
+    seed: int,
+    options: Any,
+    env_kwargs: Any = None,
+    context: Any = None,
 ) -> dict[str, Any]:
-    """The learner alone (deterministic) on seeds ``seed …`` (in the env built with ``env_kwargs``):
-    success rate, worst y–z tracing error (``None`` if it never traced), median furthest stage, failure
-    counts."""
+    """The learner alone (deterministic; the ``context`` policies in their stages) on seeds ``seed …``
+    (in the env built with ``env_kwargs``): success rate, worst y–z tracing error (``None`` if it never
+    traced), median furthest stage, failure counts."""
     env = gym.make(env_id, control_mode=mode, **(env_kwargs or {}))
     successes, returns, errors, stages, failures = [], [], [], [], {}
     try:
@@ -60,7 +73,8 @@ def validate(
             obs, info = env.reset(seed=seed + k, options=options)
             furthest, ret, done = int(info["stage"]), 0.0, False
             while not done:
-                obs, reward, terminated, truncated, info = env.step(model.predict(obs, deterministic=True)[0])
+                actor = context.get(int(info["stage"]), model) if context else model
+                obs, reward, terminated, truncated, info = env.step(actor.predict(obs, deterministic=True)[0])
                 furthest, done = max(furthest, int(info["stage"])), terminated or truncated
                 ret += float(reward)
             returns.append(ret)
@@ -89,7 +103,9 @@ def score(v: dict[str, Any]) -> list[float]:
     return [v["val_success_rate"], -(err if err is not None else 1.0)]
 
 
-def select_model(out: Path, cfg: dict[str, Any], env_id: str, mode: str, seed: int, options: Any) -> dict:
+def select_model(
+    out: Path, cfg: dict[str, Any], env_id: str, mode: str, seed: int, options: Any, context: Any = None
+) -> dict:
     """The best round's model against the last round's, on ``selection_episodes`` further validation
     seeds from ``seed`` (ten validation seeds per round rank rounds coarsely: one episode is 10 %):
     the higher success wins, then the lower worst tracing error, then the last round (more data)."""
@@ -99,7 +115,7 @@ def select_model(out: Path, cfg: dict[str, Any], env_id: str, mode: str, seed: i
     scores = {}
     for name in ("best", "final"):
         model = PPO.load(out / f"{name}_model.zip", device="cpu")
-        v = validate(model, env_id, mode, episodes, seed, options, cfg.get("env_kwargs"))
+        v = validate(model, env_id, mode, episodes, seed, options, cfg.get("env_kwargs"), context)
         scores[name] = {**v, "score": score(v)}
     picked = "best" if scores["best"]["score"] > scores["final"]["score"] else "final"
     return {"seeds": [seed, seed + episodes - 1], "picked": picked, **scores}
@@ -144,7 +160,9 @@ def main(argv: list[str] | None = None) -> int:
         nonlocal samples, best
         samples += record["steps"]
         wall_train = time.perf_counter() - t0
-        record.update(validate(model, env_id, mode, val_episodes, val_seed, options, cfg.get("env_kwargs")))
+        record.update(
+            validate(model, env_id, mode, val_episodes, val_seed, options, cfg.get("env_kwargs"), context)
+        )
         err = record["val_max_tracking_error_yz_m"]
         rank = score(record)
         if record["round"] == 0 and record["beta"] == 1.0:
@@ -174,9 +192,32 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(rows[-1] | {"val_failures": record["val_failures"]}), flush=True)
         return time.perf_counter() - t0 < 60 * a.wall_minutes
 
+    context = None
+    if "context" in cfg:
+        from srl_gym.stage_gated import load_stage_policies, stage_entries
+
+        context_env = gym.make(env_id, control_mode=mode, **cfg.get("env_kwargs", {}))
+        where = f"{a.config}: context"
+        context = load_stage_policies(stage_entries(cfg["context"], Path.cwd(), where), context_env, where)
+        context_env.close()
+    initial = None
+    if "init_from" in cfg:
+        from stable_baselines3 import PPO
+
+        initial = PPO.load(cfg["init_from"], device="cpu")
+    teacher = None
+    if "teacher" in cfg:
+        from srl_gym.teachers import make_teacher
+
+        if "expert" in cfg:
+            raise ValueError("a config labels with either 'expert' options or a 'teacher', not both")
+        spec = dict(cfg["teacher"])
+        teacher_env = gym.make(env_id, control_mode=mode, **cfg.get("env_kwargs", {}))
+        teacher = make_teacher(spec.pop("name"), teacher_env, **spec)
+        teacher_env.close()
     result = imitation.dagger(
         env_id,
-        None,
+        teacher,
         rounds,
         int(cfg["episodes_per_round"]),
         beta,
@@ -190,13 +231,15 @@ def main(argv: list[str] | None = None) -> int:
         epochs_per_round=float(cfg.get("epochs_per_round", 0.0)),
         expert_options=cfg.get("expert"),
         env_kwargs=cfg.get("env_kwargs"),
+        model=initial,
+        context=context,
         **cfg.get("bc", {}),
     )
     wall = time.perf_counter() - t0
     result.model.save(out / "final_model.zip")
     selection = None
     if int(cfg.get("selection_episodes", 0)) > 0 and best["round"] != rows[-1]["round"]:
-        selection = select_model(out, cfg, env_id, mode, val_seed + val_episodes, options)
+        selection = select_model(out, cfg, env_id, mode, val_seed + val_episodes, options, context)
         if selection["picked"] == "final":
             best = {"round": rows[-1]["round"], "wall_s": wall, "samples": samples}
             (out / "best_model.zip").write_bytes((out / "final_model.zip").read_bytes())

@@ -23,6 +23,7 @@ import numpy as np
 #: Row order inside an env: the expert, the imitation learners, PPO / SAC, then the reference policies.
 ORDER = [
     "expert",
+    "teacher",
     "bc",
     "dagger",
     "bc-ppo",
@@ -36,7 +37,7 @@ ORDER = [
     "zero",
 ]
 ENV_ORDER = ["Reach", "Trace", "Secure", "Assembly"]
-REFERENCE = ("expert", "random", "zero")
+REFERENCE = ("expert", "teacher", "random", "zero")
 
 #: The issue's targets for the best learned policy per env: (success rate, worst y–z error in m or None).
 TARGETS = {"Reach": (0.95, None), "Trace": (0.95, 0.020), "Secure": (0.95, None), "Assembly": (0.90, 0.020)}

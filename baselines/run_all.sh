@@ -3,7 +3,8 @@
 #   bash baselines/run_all.sh            # every phase, in order (≈ 97 min of training on 2 cores)
 #   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | eval_models |
 #                                        #   dagger_joint | dagger_ee | dagger_mild | bc_ppo | bc_ppo_ee | ppo_secure |
-#                                        #   ppo_reach_ee | dagger_secure_obs | eval_imitation | report
+#                                        #   ppo_reach_ee | dagger_secure_obs | dagger_secure_teacher |
+#                                        #   eval_imitation | report
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -129,6 +130,14 @@ m.policy.optimizer = m.policy.optimizer_class(m.policy.parameters(), lr=1e-4); m
     dagger_secure_obs)  # DAgger on Secure-v0 (joint_delta) with observation-function approach labels
                         # (expert approach_from_observation, memoryless stages 7-8), main arm held still
       imitate dagger_secure_obs_joint dagger-obs-joint srl_gym/Secure-v0 0 20 ;;
+    dagger_secure_teacher)  # DAgger on Secure-v0 (ee_delta) labelled by the scripted task-space teacher
+                            # (srl_gym.teachers), the network seeing only the secondary arm, its goal, the
+                            # grasps and the tube (configs/dagger_secure_teacher_ee.json), 25 min; and the
+                            # teacher itself on the evaluation seeds
+      $PY baselines/evaluate.py --policy teacher:secure_grasp --control-mode ee_delta --env srl_gym/Secure-v0 \
+        --episodes 100 --seed 10000 --label teacher --json "$RES/eval_teacher_secure.json" \
+        > "$RUNS/logs/eval_teacher_secure.txt"
+      imitate dagger_secure_teacher_ee dagger-teacher-ee srl_gym/Secure-v0 0 25 ;;
     ppo_reach_ee)  # plain PPO on Reach-v0 in ee_delta (configs/ppo_reach_ee.json), 10 min
       rl_publish ppo reach srl_gym/Reach-v0 10 ee ee ;;
     eval_imitation)  # re-evaluate every committed imitation model (after an env change)

@@ -78,6 +78,45 @@ def test_relative_features_are_point_minus_tcp_and_old_zips_still_load(dataset, 
         imitation.NormalizingExtractor(env.observation_space, relative=[[134, 0]])
 
 
+def test_inputs_limit_the_network_to_some_fields_and_their_relative_features(dataset, tmp_path):
+    obs, _ = datasets.to_arrays(dataset)
+    env = gym.make(ENV)
+    layout = env.unwrapped.observation_layout
+    env.close()
+    n = obs.shape[1]
+    inputs = ["secondary/tool_pos", "goal/secondary", "grasp/flags"]
+    keep = imitation.input_indices(layout, inputs, imitation.relative_indices(layout), kinematic=False)
+    fields = sorted(i for name in inputs for i in range(*layout[name]))
+    # the four secondary pairs (goal, right hand, left hand, tube − secondary TCP) follow the main's four
+    assert keep == fields + list(range(n + 12, n + 24))
+    model, _ = imitation.behaviour_cloning(dataset, ENV, batches=20, seed=0, inputs=inputs, **SMALL)
+    extractor = model.policy.features_extractor
+    assert extractor.features_dim == len(keep)
+    full = imitation.with_relative(torch.as_tensor(obs), extractor.pairs).double().numpy()
+    np.testing.assert_allclose(extractor.mean.numpy(), full[:, keep].mean(0), rtol=1e-4, atol=1e-5)
+    # a field left out does not move the action; a kept one does
+    probe = np.repeat(obs[10:11], 2, axis=0)
+    a, b = layout["avatar/channels"]
+    probe[1, a:b] += 0.3
+
+    def act(o):
+        return model.predict(o, deterministic=True)[0]
+
+    np.testing.assert_array_equal(act(probe[0]), act(probe[1]))
+    a, b = layout["secondary/tool_pos"]
+    probe[1, a:b] += 0.3
+    assert np.abs(act(probe[0]) - act(probe[1])).max() > 1e-4
+    model.save(tmp_path / "inputs.zip")
+    loaded = PPO.load(tmp_path / "inputs.zip", device="cpu")
+    np.testing.assert_array_equal(
+        loaded.predict(obs[:32], deterministic=True)[0], model.predict(obs[:32], deterministic=True)[0]
+    )
+    with pytest.raises(ValueError, match="inputs must name observation fields"):
+        imitation.behaviour_cloning(dataset, ENV, batches=1, inputs=["secondary/elbow"])
+    with pytest.raises(ValueError, match="keep must list distinct"):
+        imitation.NormalizingExtractor(env.observation_space, keep=[0, 0])
+
+
 def test_kinematic_features_are_the_joint_target_tcp_lag_and_load_standalone(dataset, tmp_path):
     """Per arm: TCP(joint targets) − measured TCP (world axes) and sub-goal − TCP(joint targets), from
     the observation alone, checked against ``srl_gym.Gen3`` forward kinematics."""

@@ -100,3 +100,29 @@ def test_committed_manifests_name_committed_models_of_their_control_mode(path):
     for model in set(manifest["by_stage"].values()):
         assert Path(model).is_file(), model
         assert control_mode_of(model) == manifest["control_mode"], model
+
+
+def test_hold_keeps_the_arms_and_grippers_and_only_in_delta_modes(tmp_path):
+    path = _write(
+        tmp_path,
+        {"format": FORMAT, "control_mode": "ee_delta", "stages": {"1-8": "hold"}},
+    )
+    assert read_manifest(path)["by_stage"][1] == "hold"
+    env = gym.make("srl_gym/Secure-v0", control_mode="ee_delta")
+    layout = env.unwrapped.observation_layout
+    policy = StageGatedPolicy.load(path, env)
+    obs, _ = env.reset(seed=0)
+    # ee_delta holds the TCP (the posture term may move the joints in the null space)
+    tool = slice(*layout["secondary/tool_pos"])
+    start = obs[tool].copy()
+    for _ in range(20):
+        action = policy.predict(obs)[0]
+        obs, *_ = env.step(action)
+    # the main gripper holds the tube (closed, +1), the secondary one stays open (−1)
+    assert action[7] == pytest.approx(1.0, abs=0.01) and action[15] == pytest.approx(-1.0, abs=0.01)
+    assert np.all(action[:7] == 0) and np.all(action[8:15] == 0)
+    np.testing.assert_allclose(obs[tool], start, atol=1e-3)
+    torque = gym.make("srl_gym/Secure-v0", control_mode="torque")
+    path = _write(tmp_path, {"format": FORMAT, "control_mode": "torque", "stages": {"1-8": "hold"}})
+    with pytest.raises(ValueError, match="'hold' holds the arms in"):
+        StageGatedPolicy.load(path, torque)

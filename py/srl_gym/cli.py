@@ -136,7 +136,12 @@ def build_parser() -> argparse.ArgumentParser:
     demo.set_defaults(func=_demo)
 
     ev = commands.add_parser("evaluate", help="evaluate a policy over seeded episodes")
-    ev.add_argument("--policy", default="expert", help="expert | random | zero | path to a saved SB3 model")
+    ev.add_argument(
+        "--policy",
+        default="expert",
+        help="expert | random | zero | teacher:NAME (srl_gym.teachers) | path to a saved SB3 model | "
+        "a stage-gated manifest (.json)",
+    )
     ev.add_argument("--env", default="srl_gym/Assembly-v0", help="env id (default srl_gym/Assembly-v0)")
     ev.add_argument("--episodes", type=int, default=10)
     ev.add_argument("--seed", type=int, default=0, help="first episode seed")

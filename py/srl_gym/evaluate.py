@@ -1,5 +1,6 @@
-"""``srl-gym evaluate``: N seeded episodes of a policy (``expert``, ``random``, ``zero``, a saved
-SB3 model or a stage-gated composite manifest, :mod:`srl_gym.stage_gated`) on an env id; success
+"""``srl-gym evaluate``: N seeded episodes of a policy (``expert``, ``random``, ``zero``,
+``teacher:NAME`` (a scripted teacher of :mod:`srl_gym.teachers`), a saved SB3 model or a stage-gated
+composite manifest, :mod:`srl_gym.stage_gated`) on an env id; success
 rate, return, largest y–z tracing error, robot–human contacts, episode length, wall time per episode,
 the furthest stage reached and the policy's inference time per step. ``perturbation`` (a preset name
 or a dict of fields over one, docs/perturbations.md) perturbs the env; :func:`perturbation_arg`
@@ -30,6 +31,11 @@ def _policy(
         return (lambda o: rng.uniform(-1, 1, ACTION_SIZE).astype(np.float32)), (lambda: None)
     if name == "zero":
         return (lambda o: np.zeros(ACTION_SIZE, np.float32)), (lambda: None)
+    if name.startswith("teacher:"):
+        from .teachers import make_teacher
+
+        t = make_teacher(name.removeprefix("teacher:"), env)
+        return (lambda o: t.predict(o)[0]), t.reset
     if name.endswith(".json"):  # a stage-gated composite of model zips (srl_gym.stage_gated)
         from .stage_gated import StageGatedPolicy
 
@@ -65,8 +71,8 @@ def load_model(path: str) -> Any:
         except Exception as e:  # each loader fails differently on a foreign zip; report them all
             errors.append(f"{getattr(cls, '__name__', 'class named in the zip')}: {type(e).__name__}: {e}")
     raise ValueError(
-        "policy must be 'expert', 'random', 'zero', a saved SB3 model zip or a stage-gated manifest "
-        "(.json); "
+        "policy must be 'expert', 'random', 'zero', 'teacher:NAME', a saved SB3 model zip or a stage-gated "
+        "manifest (.json); "
         f"could not load {path!r} ({'; '.join(errors)})"
     )
 

@@ -9,8 +9,11 @@ raw env with no ``VecNormalize`` beside it (loading needs ``srl_gym`` importable
 default (``features="relative"``) the extractor first appends, per arm, the differences sub-goal − TCP,
 right hand − TCP, left hand − TCP and tube centre − TCP (:data:`RELATIVE_FIELDS`): the quantities the
 expert's tracking acts on, which the raw world-frame observation would make the network subtract at
-millimetre precision. The model also records its env ``control_mode`` (``srl_gym_control_mode``), which
-``srl-gym evaluate`` uses.
+millimetre precision. ``inputs`` narrows what the network sees to some observation fields (and the
+relative features of the arms among them): a learner that sees the whole scene can key its actions on
+quantities its teacher ignores (the worker's posture, the other arm) and drift off in new scenes
+(Secure-v0, ``baselines/README.md``). The model also records its env ``control_mode``
+(``srl_gym_control_mode``), which ``srl-gym evaluate`` uses.
 
 Commands::
 
@@ -243,6 +246,9 @@ class NormalizingExtractor(BaseFeaturesExtractor):
             relative features have none and load unchanged).
         kinematics: :func:`kinematic_chain`'s constants to append the 12 kinematic features after the
             relative ones (``None``: none; older models load unchanged).
+        keep: indices of the features (observation, then relative, then kinematic ones) the network
+            sees, in order; empty: all (:func:`input_indices`; older models load unchanged). ``mean`` and
+            ``std`` then have one entry per kept feature.
     """
 
     def __init__(
@@ -253,12 +259,18 @@ class NormalizingExtractor(BaseFeaturesExtractor):
         clip: float = 10.0,
         relative: Sequence[Sequence[int]] = (),
         kinematics: dict[str, Any] | None = None,
+        keep: Sequence[int] = (),
     ) -> None:
         obs_dim = int(np.prod(observation_space.shape))
         pairs = torch.as_tensor(np.asarray(relative, np.int64).reshape(-1, 2))
         if len(pairs) and (int(pairs.min()) < 0 or int(pairs.max()) + 3 > obs_dim):
             raise ValueError(f"relative pairs must index 3-vectors inside {obs_dim} entries, got {relative}")
-        dim = obs_dim + 3 * len(pairs) + (12 if kinematics else 0)
+        full = obs_dim + 3 * len(pairs) + (12 if kinematics else 0)
+        kept = torch.as_tensor(np.asarray(keep, np.int64).reshape(-1))
+        distinct = len(set(kept.tolist())) == len(kept)
+        if len(kept) and (int(kept.min()) < 0 or int(kept.max()) >= full or not distinct):
+            raise ValueError(f"keep must list distinct feature indices in 0..{full - 1}, got {list(keep)}")
+        dim = len(kept) if len(kept) else full
         super().__init__(observation_space, dim)
         m = torch.zeros(dim) if mean is None else torch.as_tensor(np.asarray(mean, np.float32))
         s = torch.ones(dim) if std is None else torch.as_tensor(np.asarray(std, np.float32))
@@ -267,6 +279,7 @@ class NormalizingExtractor(BaseFeaturesExtractor):
                 f"mean and std must have {dim} components, got {tuple(m.shape)} and {tuple(s.shape)}"
             )
         self.register_buffer("pairs", pairs, persistent=False)
+        self.register_buffer("kept", kept, persistent=False)
         self.register_buffer("mean", m)
         self.register_buffer("std", s.clamp_min(MIN_STD))
         self.clip = float(clip)
@@ -287,12 +300,38 @@ class NormalizingExtractor(BaseFeaturesExtractor):
         x = with_relative(observations.flatten(1), self.pairs)
         if self.kinematics:
             x = torch.cat([x, with_kinematic(observations.flatten(1), self.kinematics)], 1)
+        if len(self.kept):
+            x = x[:, self.kept]
         return ((x - self.mean) / self.std).clamp(-self.clip, self.clip)
 
 
 def _set_threads(threads: int | None) -> None:
     if threads is not None:
         torch.set_num_threads(int(threads))
+
+
+def input_indices(
+    layout: dict[str, tuple[int, int]],
+    inputs: Sequence[str],
+    relative: Sequence[Sequence[int]],
+    kinematic: bool,
+) -> list[int]:
+    """The feature indices (:class:`NormalizingExtractor`'s ``keep``) of the observation fields
+    ``inputs`` (names of ``layout``), followed by the relative features whose TCP field is among them
+    (``relative``: :func:`relative_indices`'s pairs) and the kinematic ones (``kinematic``). Raises
+    ``ValueError`` naming an unknown field and the known ones."""
+    unknown = [name for name in inputs if name not in layout]
+    if unknown or not inputs:
+        raise ValueError(
+            f"inputs must name observation fields, got {list(inputs)!r}; the fields are {sorted(layout)}"
+        )
+    starts = {layout[name][0] for name in inputs}
+    keep = sorted({i for name in inputs for i in range(*layout[name])})
+    obs_dim = max(b for _, b in layout.values())
+    keep += [obs_dim + 3 * k + j for k, (_, tcp) in enumerate(relative) if tcp in starts for j in range(3)]
+    if kinematic:
+        keep += list(range(obs_dim + 3 * len(relative), obs_dim + 3 * len(relative) + 12))
+    return keep
 
 
 def make_model(
@@ -303,12 +342,15 @@ def make_model(
     log_std_init: float = -1.0,
     seed: int = 0,
     features: str = "relative",
+    inputs: Sequence[str] | None = None,
     **ppo_kwargs: Any,
 ) -> PPO:
     """A fresh PPO model for ``gymnasium.make(env_id, control_mode=...)`` whose features extractor appends
     the relative features (``features="relative"``, :data:`RELATIVE_FIELDS`; ``"raw"``: none;
     ``"kinematic"``: those and :func:`kinematic_chain`'s) and normalises with the mean and std of
-    ``observations``' features; ``ppo_kwargs`` go to ``PPO``."""
+    ``observations``' features; ``inputs`` (observation field names, ``None``: all) limits the network's
+    inputs to those fields and their relative features (:func:`input_indices`); ``ppo_kwargs`` go to
+    ``PPO``."""
     if features not in FEATURES:
         raise ValueError(f"features must be one of {FEATURES}, got {features!r}")
     env = gym.make(env_id, control_mode=control_mode)
@@ -319,11 +361,18 @@ def make_model(
     x = with_relative(raw, torch.as_tensor(relative))
     if kinematics:
         x = torch.cat([x, with_kinematic(raw, kinematics)], 1)
+    keep = [] if inputs is None else input_indices(layout, inputs, relative, kinematics is not None)
     feats = x.double().numpy()
+    if keep:
+        feats = feats[:, keep]
     policy_kwargs = dict(
         features_extractor_class=NormalizingExtractor,
         features_extractor_kwargs=dict(
-            mean=feats.mean(0).tolist(), std=feats.std(0).tolist(), relative=relative, kinematics=kinematics
+            mean=feats.mean(0).tolist(),
+            std=feats.std(0).tolist(),
+            relative=relative,
+            kinematics=kinematics,
+            keep=keep,
         ),
         net_arch=dict(pi=list(net_arch), vf=list(net_arch)),
         log_std_init=log_std_init,
@@ -377,6 +426,7 @@ def behaviour_cloning(
     final_learning_rate: float | None = None,
     channel_weights: Sequence[float] | None = None,
     fixed_actions: dict[Any, float] | None = None,
+    inputs: Sequence[str] | None = None,
 ) -> tuple[PPO, list[float]]:
     """Fits a PPO policy to (observation, expert action) pairs by supervised learning.
 
@@ -402,6 +452,7 @@ def behaviour_cloning(
             value (their output weights zeroed, the bias set) and left out of the loss, e.g. the main
             arm holding still with its gripper closed while the secondary arm approaches in Secure-v0
             (``{0: 0, …, 6: 0, 7: 1}`` in ``joint_delta``), as ``baselines/train.py``'s ``fixed_actions``.
+        inputs: the observation fields a new model's network sees (``None``: all; see :func:`make_model`).
 
     Returns:
         The model and the loss of every gradient step.
@@ -413,7 +464,7 @@ def behaviour_cloning(
     _set_threads(threads)
     obs, actions = _as_arrays(data)
     if model is None:
-        model = make_model(env_id, obs, control_mode, net_arch, seed=seed, features=features)
+        model = make_model(env_id, obs, control_mode, net_arch, seed=seed, features=features, inputs=inputs)
     policy = model.policy
     if obs.shape[1:] != policy.observation_space.shape or actions.shape[1:] != policy.action_space.shape:
         raise ValueError(
@@ -506,12 +557,20 @@ def _mixture_episode(
     rng: np.random.Generator,
     options: dict[str, Any] | None = None,
     memoryless_stages: frozenset[int] = frozenset(),
+    context: dict[int, Any] | None = None,
 ) -> tuple[list[np.ndarray], list[np.ndarray], int, float, bool]:
     """One episode of the beta-mixture; (visited obs, expert labels, expert steps, return, success).
-    In ``memoryless_stages`` the expert is reset before each label (a function of the observation)."""
+    In ``memoryless_stages`` the expert is reset before each label (a function of the observation);
+    in the stages of ``context`` its policy acts and nothing is labelled."""
     obs, info = env.reset(seed=seed, options=options)
     visited, labels, expert_steps, ret, done = [], [], 0, 0.0, False
     while not done:
+        if context and int(info["stage"]) in context:
+            action = context[int(info["stage"])].predict(obs, deterministic=True)[0]
+            obs, reward, terminated, truncated, info = env.step(action)
+            ret += float(reward)
+            done = terminated or truncated
+            continue
         if int(info["stage"]) in memoryless_stages:
             expert.reset()
         label = expert.predict(obs)[0]  # stepped on every visited observation: exact online labels
@@ -545,6 +604,7 @@ def dagger(
     epochs_per_round: float = 0.0,
     expert_options: dict[str, Any] | None = None,
     env_kwargs: dict[str, Any] | None = None,
+    context: dict[int, Any] | None = None,
     **bc_kwargs: Any,
 ) -> DaggerResult:
     """Exact DAgger with the expert labelling every visited observation online.
@@ -581,8 +641,11 @@ def dagger(
         env_kwargs: further ``gymnasium.make`` keywords of the env the mixture runs in, e.g.
             ``{"perturbation": "mild"}`` to learn from perturbed episodes (the expert reads the same
             perturbed observations and knows the configured sensor model, as when it acts alone).
+        context: ``{stage: policy}``: stages that fixed policies (SB3-style ``predict``) act in, unlabelled
+            and untrained, e.g. earlier and later skills of a chain, so that the learner is trained on
+            the states the skill before it leaves (``Assembly-v0``'s tracing after a learned grasp).
         bc_kwargs: further :func:`behaviour_cloning` arguments (loss, batch_size, learning_rate, net_arch,
-            features, final_learning_rate).
+            features, final_learning_rate, fixed_actions, inputs).
     """
     from srl_gym.expert import ExpertPolicy
 
@@ -596,6 +659,8 @@ def dagger(
     stages = frozenset(int(k) for k in memoryless_stages)
     if not stages <= frozenset(range(1, 9)):
         raise ValueError(f"memoryless_stages must be stages 1..8, got {sorted(stages)}")
+    if context and not set(context) <= set(range(1, 9)):
+        raise ValueError(f"context must map stages 1..8 to policies, got stages {sorted(context)}")
     batch_size = int(bc_kwargs.get("batch_size", 256))
     options = list(reset_options) if isinstance(reset_options, (list, tuple)) else [reset_options]
     if not options:
@@ -636,10 +701,19 @@ def dagger(
                     ep_expert = expert
                     ep_expert.reset()
                 visited, labels, n_expert, ret, success = _mixture_episode(
-                    env, ep_expert, model, b, ep_seed, rng, options[(episode - 1) % len(options)], stages
+                    env,
+                    ep_expert,
+                    model,
+                    b,
+                    ep_seed,
+                    rng,
+                    options[(episode - 1) % len(options)],
+                    stages,
+                    context,
                 )
-                obs_parts.append(np.stack(visited))
-                label_parts.append(np.stack(labels))
+                if visited:  # an episode may end inside the context's stages
+                    obs_parts.append(np.stack(visited))
+                    label_parts.append(np.stack(labels))
                 seeds.append(ep_seed)
                 steps += len(visited)
                 expert_steps += n_expert

@@ -33,6 +33,7 @@ ORDER = [
     "sac",
     "sac-shaped",
     "stage-gated",
+    "chain",
     "random",
     "zero",
 ]

@@ -4,7 +4,7 @@
 #   bash baselines/run_all.sh reach      # one phase: reach | trace | seeds | assembly | eval_ref | eval_models |
 #                                        #   dagger_joint | dagger_ee | dagger_mild | bc_ppo | bc_ppo_ee | ppo_secure |
 #                                        #   ppo_reach_ee | dagger_secure_obs | dagger_secure_teacher |
-#                                        #   eval_imitation | report
+#                                        #   dagger_reach_teacher | dagger_assembly | eval_imitation | report
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -138,6 +138,36 @@ m.policy.optimizer = m.policy.optimizer_class(m.policy.parameters(), lr=1e-4); m
         --episodes 100 --seed 10000 --label teacher --json "$RES/eval_teacher_secure.json" \
         > "$RUNS/logs/eval_teacher_secure.txt"
       imitate dagger_secure_teacher_ee dagger-teacher-ee srl_gym/Secure-v0 0 25 ;;
+    dagger_reach_teacher)  # the same on Reach-v0 with the main arm's teacher (configs/dagger_reach_teacher_ee.json)
+      $PY baselines/evaluate.py --policy teacher:reach_grasp --control-mode ee_delta --env srl_gym/Reach-v0 \
+        --episodes 100 --seed 10000 --label teacher --json "$RES/eval_teacher_reach.json" \
+        > "$RUNS/logs/eval_teacher_reach.txt"
+      imitate dagger_reach_teacher_ee dagger-teacher-ee srl_gym/Reach-v0 0 25 ;;
+    dagger_assembly)  # after dagger_ee, dagger_secure_teacher and dagger_reach_teacher: Assembly-v0 as a
+                      # chain of learners (models/chain-ee_assembly_s0.json), each trained in the states the
+                      # skills around it leave (imitate.py's context): the Trace-v0 DAgger-ee learner on
+                      # stages 3-6 between a held stage 1, the Reach learner in 2 and the Secure teacher in
+                      # 7-8 (configs/dagger_assembly_trace_ee.json, 30 min), then the Secure learner on 7-8
+                      # after those learners (configs/dagger_assembly_secure_ee.json, 25 min); 100 seeds
+      mkdir -p baselines/models/chain  # the chain's parts, not evaluated alone (eval_imitation)
+      for part in trace secure; do
+        run=dagger-$part-ee_assembly_s0
+        $PY baselines/imitate.py --config "baselines/configs/dagger_assembly_${part}_ee.json" --seed 0 \
+          --wall-minutes $([ $part = trace ] && echo 30 || echo 25) --out "$RUNS/$run" > "$RUNS/logs/$run.log" 2>&1
+        cp "$RUNS/$run/best_model.zip" "baselines/models/chain/$run.zip"
+        cp "$RUNS/$run/train.json" "$RES/train_$run.json"
+        cp "$RUNS/$run/progress.csv" "$RES/progress_$run.csv"
+      done
+      # the chain's training: its learners' runs together (wall time and samples add up)
+      $PY -c "import json,sys; ts=[json.load(open(p)) for p in sys.argv[2:]]; \
+json.dump({'algo': 'chain', 'parts': sys.argv[2:], 'wall_s': sum(t['wall_s'] for t in ts), \
+'samples': sum(t['samples'] for t in ts)}, open(sys.argv[1], 'w'), indent=2)" "$RES/train_chain-ee_assembly_s0.json" \
+        "$RES/train_dagger-teacher-ee_reach_s0.json" "$RES/train_dagger-ee_trace_s0.json" \
+        "$RES/train_dagger-trace-ee_assembly_s0.json" "$RES/train_dagger-teacher-ee_secure_s0.json" \
+        "$RES/train_dagger-secure-ee_assembly_s0.json"
+      $PY baselines/evaluate.py --policy baselines/models/chain-ee_assembly_s0.json --env srl_gym/Assembly-v0 \
+        --episodes 100 --seed 10000 --label chain --train-seed 0 --json "$RES/eval_chain-ee_assembly_s0.json" \
+        > "$RUNS/logs/eval_chain-ee_assembly_s0.txt" ;;
     ppo_reach_ee)  # plain PPO on Reach-v0 in ee_delta (configs/ppo_reach_ee.json), 10 min
       rl_publish ppo reach srl_gym/Reach-v0 10 ee ee ;;
     eval_imitation)  # re-evaluate every committed imitation model (after an env change)

@@ -97,7 +97,7 @@ def test_committed_manifests_name_committed_models_of_their_control_mode(path):
     from srl_gym.evaluate import control_mode_of
 
     manifest = read_manifest(path)
-    for model in set(manifest["by_stage"].values()):
+    for model in set(manifest["by_stage"].values()) - {"hold"}:
         assert Path(model).is_file(), model
         assert control_mode_of(model) == manifest["control_mode"], model
 

@@ -25,6 +25,8 @@ from typing import Any
 
 import numpy as np
 
+from .policy import ObservationPolicy
+
 #: The manifest's ``format`` value.
 FORMAT = "srl_gym.stage_gated/1"
 
@@ -35,7 +37,7 @@ HOLD = "hold"
 HOLD_MODES = ("joint_delta", "ee_delta")
 
 
-class HoldPolicy:
+class HoldPolicy(ObservationPolicy):
     """Holds both arms: zero arm channels (in ``joint_delta`` and ``ee_delta`` the joint targets stay),
     each gripper commanded to the state the observation shows.
 
@@ -46,18 +48,12 @@ class HoldPolicy:
     def __init__(self, layout: dict[str, tuple[int, int]]) -> None:
         self._grippers = (layout["main/gripper"][0], layout["secondary/gripper"][0])
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, Any]:
+    def act(self, obs: np.ndarray) -> np.ndarray:
         """The holding action of one observation (gripper channels −1 open … +1 closed)."""
         action = np.zeros(16, np.float32)
         for channel, index in zip((7, 15), self._grippers, strict=True):
-            action[channel] = 2.0 * float(observation[index]) - 1.0
-        return action, None
+            action[channel] = 2.0 * float(obs[index]) - 1.0
+        return action
 
 
 def _stage_range(key: str) -> list[int]:

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from .expert import _spec
+from .policy import ObservationPolicy
 
 #: The secondary arm's grasp orientation (world; columns: tool x, y, z): the tool's x along the tube,
 #: approaching from the worker's left (tool z along −y). It is the grasp pose (``task/poses.rs``) tilted
@@ -84,7 +85,7 @@ def _rotation_vector(r: np.ndarray) -> np.ndarray:
     return angle * axis / (2.0 * np.sin(angle))
 
 
-class GraspTeacher:
+class GraspTeacher(ObservationPolicy):
     """One arm's approach, grasp and hold in ``ee_delta``, the other arm holding still; SB3-style
     ``predict``. Subclasses name the arm, the tasks, the grasp orientation and the other arm's gripper.
 
@@ -108,9 +109,9 @@ class GraspTeacher:
     #: 0 main, 1 secondary.
     ARM = 1
     #: The core tasks (``env.unwrapped.TASK``) the teacher acts in.
-    TASKS: tuple[str, ...] = ("secure",)
+    TASKS: tuple[str, ...] = ("secure", "assembly")
     #: The env ids of those tasks, for error messages.
-    IDS = "srl_gym/Secure-v0"
+    IDS = "srl_gym/Secure-v0 or srl_gym/Assembly-v0 (stages 7-8)"
     #: The grasp orientation (world, columns tool x, y, z).
     GRASP_ROTATION = SECONDARY_GRASP_ROTATION
     #: The other arm's gripper channel while this one works (−1 open … +1 closed).
@@ -160,9 +161,6 @@ class GraspTeacher:
         # action channels: this arm's 8 (7 motion + gripper) and the other arm's gripper
         self._base = 8 * self.ARM
         self._other_gripper = 8 * (1 - self.ARM) + 7
-
-    def reset(self) -> None:
-        """Nothing to forget: every action is a function of its observation."""
 
     def _field(self, obs: np.ndarray, name: str) -> np.ndarray:
         return np.asarray(obs[self._slices[name]], np.float64)
@@ -214,19 +212,6 @@ class GraspTeacher:
         action[b : b + 3] = move / steps / self.max_translation
         action[b + 3 : b + 6] = turn / steps / self.max_rotation
         return np.clip(action, -1.0, 1.0)
-
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, Any]:
-        """Actions for one observation ``(obs,)`` or a batch ``(n, obs)``."""
-        obs = np.asarray(observation)
-        if obs.ndim == 1:
-            return self.act(obs), None
-        return np.stack([self.act(o) for o in obs]), None
 
 
 class SecureGraspTeacher(GraspTeacher):

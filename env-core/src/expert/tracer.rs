@@ -6,6 +6,7 @@
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use crate::control::differential_ik::ArmFrames;
+use crate::env::config::ControlMode;
 use crate::ik::{solve_ik, IkOptions};
 use crate::model::NQ;
 use crate::task::poses::grasp_orientation;
@@ -17,11 +18,16 @@ use super::policy::{unwrap_to, Expert};
 use super::redundancy::null_space_limit_step;
 
 mod bounded_step;
-use bounded_step::velocity_bounded_step;
+use bounded_step::{box_bounded_step, velocity_bounded_step};
 
 /// Fraction of the joint velocity limits the velocity-bounded step uses: the joint servos need some
 /// headroom to follow their targets.
 const VELOCITY_MARGIN: f64 = 0.9;
+
+/// Largest change of a joint's target velocity the tracer commands (rad/s²): unperturbed it commands
+/// up to 60–80 rad/s² and the arm follows; through a hand jerk its targets reversed the wrist at
+/// ≈ 110 rad/s² and the arm lagged them by 20 mm.
+const ACCELERATION_LIMIT: f64 = 100.0;
 
 impl Expert {
     /// The grasp orientation actually used by the main gripper (snapped to the grasp pose or its flip).
@@ -46,10 +52,64 @@ impl Expert {
     /// One control step of the hand tracer: the main arm's joint targets that put its gripper on the
     /// carrying hand's path (led by the look-ahead), its orientation following the raise schedule.
     pub(super) fn trace(&mut self, o: &Observed) {
+        let before = self.targets[0];
+        if let Some((point, rot)) = self.trace_unbounded(o) {
+            self.bound_acceleration(o, &before, &point, &rot);
+        }
+    }
+
+    /// Where the targets `self.targets[0]` just computed from `before` would change the joints' step
+    /// by more than [`ACCELERATION_LIMIT`] allows against the previous command's step, replaces them
+    /// by the step within both the acceleration and the velocity bounds that comes nearest the traced
+    /// pose (`point`, `rot`), position first.
+    fn bound_acceleration(
+        &mut self,
+        o: &Observed,
+        before: &[f64; NQ],
+        point: &Point3<f64>,
+        rot: &UnitQuaternion<f64>,
+    ) {
+        let Some(previous) = self.previous_command(o, before) else {
+            return;
+        };
+        let change = ACCELERATION_LIMIT * self.control_dt * self.control_dt;
+        let step: [f64; NQ] = std::array::from_fn(|j| before[j] - previous[j]);
+        let new = self.targets[0];
+        if (0..NQ).all(|j| (new[j] - before[j] - step[j]).abs() <= change) {
+            return;
+        }
+        let max = self.codec.max_step().map(|m| m * VELOCITY_MARGIN);
+        let lower: [f64; NQ] = std::array::from_fn(|j| (step[j] - change).clamp(-max[j], max[j]));
+        let upper: [f64; NQ] = std::array::from_fn(|j| (step[j] + change).clamp(-max[j], max[j]));
+        let target = self.scene.world_from_base(0).inverse()
+            * Isometry3::from_parts(Translation3::from(point.coords), *rot);
+        self.targets[0] = box_bounded_step(&self.scene.arm, before, &target, &lower, &upper);
+    }
+
+    /// The main arm's command before `before` (the last one), read back from the built-in servo's
+    /// observed targets, which lag the commands by the action latency: this observation's under one
+    /// step of latency, the previous observation's without. `None` where the observation cannot tell
+    /// (more latency, the first step, or a control mode whose observed targets are not the commands).
+    fn previous_command(&self, o: &Observed, before: &[f64; NQ]) -> Option<[f64; NQ]> {
+        if self.codec.mode() != ControlMode::JointDelta {
+            return None;
+        }
+        let observed = match self.action_latency {
+            0 => self.last.as_ref()?.joint_target[0],
+            1 => o.joint_target[0],
+            _ => return None,
+        };
+        Some(unwrap_to(before, &observed, |j| {
+            self.scene.arm.is_limited(j)
+        }))
+    }
+
+    /// The tracer's unbounded step; returns the tool pose it traced.
+    fn trace_unbounded(&mut self, o: &Observed) -> Option<(Point3<f64>, UnitQuaternion<f64>)> {
         // The carrying hand: the left once it holds and the right has let go.
         let hand = if o.holds[1] && !o.holds[0] { 1 } else { 0 };
         if !o.holds[hand] {
-            return; // nobody to trace (install stage): hold
+            return None; // nobody to trace (install stage): hold
         }
         let offset = o.arcs[hand] - o.arcs[2];
         let mut lead = o.hand[hand] + o.hand_vel[hand] * self.options.lookahead;
@@ -125,6 +185,7 @@ impl Expert {
                     self.bounded_step(&seed, &point, &schedule_rot(s))
                 };
                 self.trace_s = Some(s);
+                Some((point, schedule_rot(s)))
             }
             _ => {
                 // Opt-in (labelling experts): turn from the present orientation toward the schedule's
@@ -138,7 +199,7 @@ impl Expert {
                     let rot = present.try_slerp(&goal, fraction, 1e-9).unwrap_or(goal);
                     if let Some(q) = self.ik_world(0, &point, &rot, &seed, 0) {
                         self.targets[0] = q;
-                        return;
+                        return Some((point, rot));
                     }
                 }
                 // No orientation of the schedule is reachable smoothly: keep the gripper on the hand's
@@ -171,6 +232,7 @@ impl Expert {
                     // the orientation turning toward the schedule's with what position leaves free.
                     self.bounded_step(&seed, &point, &schedule_rot(s_goal))
                 };
+                Some((point, schedule_rot(s_goal)))
             }
         }
     }

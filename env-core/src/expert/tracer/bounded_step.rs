@@ -43,10 +43,27 @@ pub fn velocity_bounded_step(
     target: &Isometry3<f64>,
     max_step: &[f64; NQ],
 ) -> [f64; NQ] {
-    // The box of the total step; it always contains 0 (the targets lie within the ranges).
-    let lower = JointVector::from_fn(|i, _| (-max_step[i]).max(model.lower[i] - q[i]).min(0.0));
-    let upper = JointVector::from_fn(|i, _| max_step[i].min(model.upper[i] - q[i]).max(0.0));
-    let mut dq = JointVector::zeros();
+    let lower = max_step.map(|m| -m);
+    box_bounded_step(model, q, target, &lower, max_step)
+}
+
+/// One control step from the joint targets `q` toward the TCP pose `target` (arm base frame), joint
+/// `i` moving by between `lower[i]` and `upper[i]` (rad; the box need not contain 0): returns the new
+/// targets, within the joint ranges.
+pub fn box_bounded_step(
+    model: &ArmModel,
+    q: &[f64; NQ],
+    target: &Isometry3<f64>,
+    lower: &[f64; NQ],
+    upper: &[f64; NQ],
+) -> [f64; NQ] {
+    // The box of the total step, within the joint ranges; where it holds 0 (always for a velocity
+    // box: the targets lie within the ranges) the step starts from there, else from its nearest point.
+    let room_low = JointVector::from_fn(|i, _| model.lower[i] - q[i]);
+    let room_high = JointVector::from_fn(|i, _| model.upper[i] - q[i]);
+    let upper = JointVector::from_fn(|i, _| upper[i].min(room_high[i]).max(room_low[i].min(0.0)));
+    let lower = JointVector::from_fn(|i, _| lower[i].max(room_low[i]).min(upper[i]));
+    let mut dq = JointVector::from_fn(|i, _| 0.0f64.clamp(lower[i], upper[i]));
     for _ in 0..ITERATIONS {
         let at: [f64; NQ] = std::array::from_fn(|i| q[i] + dq[i]);
         let frames = ArmFrames::new(model, &at);

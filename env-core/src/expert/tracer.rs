@@ -18,6 +18,7 @@ use super::policy::{unwrap_to, Expert};
 use super::redundancy::null_space_limit_step;
 
 mod bounded_step;
+mod exchange;
 use bounded_step::{box_bounded_step, velocity_bounded_step};
 
 /// Fraction of the joint velocity limits the velocity-bounded step uses: the joint servos need some
@@ -112,10 +113,16 @@ impl Expert {
             return None; // nobody to trace (install stage): hold
         }
         let offset = o.arcs[hand] - o.arcs[2];
-        let mut lead = o.hand[hand] + o.hand_vel[hand] * self.options.lookahead;
-        if let Some(filter) = self.mocap.as_ref() {
-            // Through a manoeuvre (a jerk) the velocity changes within the lead: lead the change too.
-            lead += filter.acceleration(hand) * (0.5 * self.options.lookahead.powi(2));
+        let mut lead = self.hand_lead(o, hand);
+        if hand == 0 && o.stage == Stage::Exchange {
+            // The carrying hand switches to the left soon: meet it halfway (`exchange`).
+            let left = self.hand_lead(o, 1);
+            let gap = ((left.y - lead.y).powi(2) + (left.z - lead.z).powi(2)).sqrt();
+            let w = exchange::left_weight(o.progress, gap);
+            if w > 0.0 {
+                lead.y += w * (left.y - lead.y);
+                lead.z += w * (left.z - lead.z);
+            }
         }
         let point = Point3::new(lead.x - offset, lead.y, lead.z);
         let s_goal = match o.stage {
@@ -235,6 +242,16 @@ impl Expert {
                 Some((point, schedule_rot(s_goal)))
             }
         }
+    }
+
+    /// Where hand `hand` will be after the tracer's look-ahead: led on its velocity and, through a
+    /// manoeuvre the filter detects (a jerk), on its acceleration too.
+    fn hand_lead(&self, o: &Observed, hand: usize) -> Point3<f64> {
+        let mut lead = o.hand[hand] + o.hand_vel[hand] * self.options.lookahead;
+        if let Some(filter) = self.mocap.as_ref() {
+            lead += filter.acceleration(hand) * (0.5 * self.options.lookahead.powi(2));
+        }
+        lead
     }
 
     /// Whether the main arm's joints can move from targets `from` to `to` within one control step.

@@ -235,4 +235,28 @@ mod tests {
         let before = (far.translation.vector - tool.translation.vector).norm();
         assert!((far.translation.vector - moved).norm() < before - 0.01);
     }
+
+    #[test]
+    fn a_box_away_from_zero_bounds_the_step_and_a_wide_box_reaches_the_target() {
+        let model = ArmModel::gen3();
+        let q = [0.3, 0.8, -0.5, 1.2, 0.4, 0.9, -1.0];
+        let tool = ArmFrames::new(&model, &q).tool;
+        // The previous step moved every joint by 0.01 rad; this one may change it by 0.004 at most.
+        let (lower, upper) = ([0.006; NQ], [0.014; NQ]);
+        let still = velocity_bounded_step(&model, &q, &tool, &[0.1; NQ]);
+        assert!(still.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9));
+        let next = box_bounded_step(&model, &q, &tool, &lower, &upper);
+        for i in 0..NQ {
+            let dq = next[i] - q[i];
+            assert!(
+                dq >= lower[i] - 1e-12 && dq <= upper[i] + 1e-12,
+                "joint {i}: {dq}"
+            );
+        }
+        // Wide bounds around a reachable point: it is reached, as by the velocity box.
+        let near = Translation3::from(Vector3::new(0.003, 0.001, -0.002)) * tool;
+        let next = box_bounded_step(&model, &q, &near, &[-0.05; NQ], &[0.05; NQ]);
+        let reached = ArmFrames::new(&model, &next).tool;
+        assert!((reached.translation.vector - near.translation.vector).norm() < 1e-4);
+    }
 }

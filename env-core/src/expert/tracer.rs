@@ -1,7 +1,9 @@
 //! The hand tracer (docs/expert.md): while the worker carries the tube, the main gripper follows the
 //! carrying hand's lead point at the grasps' offset along the tube, its orientation turning with the
 //! tube's raise; the orientation schedule advances only as fast as the arm can follow smoothly, and
-//! no joint target moves faster than the joint's velocity limit (`bounded_step`).
+//! no joint target moves faster than the joint's velocity limit (`bounded_step`), nor changes its
+//! step faster than the arm can follow (the acceleration bound, the same box step); before the hand
+//! exchange the tracing point moves toward the left hand where the hands stand apart (`exchange`).
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 

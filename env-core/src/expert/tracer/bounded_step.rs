@@ -43,10 +43,27 @@ pub fn velocity_bounded_step(
     target: &Isometry3<f64>,
     max_step: &[f64; NQ],
 ) -> [f64; NQ] {
-    // The box of the total step; it always contains 0 (the targets lie within the ranges).
-    let lower = JointVector::from_fn(|i, _| (-max_step[i]).max(model.lower[i] - q[i]).min(0.0));
-    let upper = JointVector::from_fn(|i, _| max_step[i].min(model.upper[i] - q[i]).max(0.0));
-    let mut dq = JointVector::zeros();
+    let lower = max_step.map(|m| -m);
+    box_bounded_step(model, q, target, &lower, max_step)
+}
+
+/// One control step from the joint targets `q` toward the TCP pose `target` (arm base frame), joint
+/// `i` moving by between `lower[i]` and `upper[i]` (rad; the box need not contain 0): returns the new
+/// targets, within the joint ranges.
+pub fn box_bounded_step(
+    model: &ArmModel,
+    q: &[f64; NQ],
+    target: &Isometry3<f64>,
+    lower: &[f64; NQ],
+    upper: &[f64; NQ],
+) -> [f64; NQ] {
+    // The box of the total step, within the joint ranges; where it holds 0 (always for a velocity
+    // box: the targets lie within the ranges) the step starts from there, else from its nearest point.
+    let room_low = JointVector::from_fn(|i, _| model.lower[i] - q[i]);
+    let room_high = JointVector::from_fn(|i, _| model.upper[i] - q[i]);
+    let upper = JointVector::from_fn(|i, _| upper[i].min(room_high[i]).max(room_low[i].min(0.0)));
+    let lower = JointVector::from_fn(|i, _| lower[i].max(room_low[i]).min(upper[i]));
+    let mut dq = JointVector::from_fn(|i, _| 0.0f64.clamp(lower[i], upper[i]));
     for _ in 0..ITERATIONS {
         let at: [f64; NQ] = std::array::from_fn(|i| q[i] + dq[i]);
         let frames = ArmFrames::new(model, &at);
@@ -217,5 +234,29 @@ mod tests {
         let moved = ArmFrames::new(&model, &next).tool.translation.vector;
         let before = (far.translation.vector - tool.translation.vector).norm();
         assert!((far.translation.vector - moved).norm() < before - 0.01);
+    }
+
+    #[test]
+    fn a_box_away_from_zero_bounds_the_step_and_a_wide_box_reaches_the_target() {
+        let model = ArmModel::gen3();
+        let q = [0.3, 0.8, -0.5, 1.2, 0.4, 0.9, -1.0];
+        let tool = ArmFrames::new(&model, &q).tool;
+        // The previous step moved every joint by 0.01 rad; this one may change it by 0.004 at most.
+        let (lower, upper) = ([0.006; NQ], [0.014; NQ]);
+        let still = velocity_bounded_step(&model, &q, &tool, &[0.1; NQ]);
+        assert!(still.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9));
+        let next = box_bounded_step(&model, &q, &tool, &lower, &upper);
+        for i in 0..NQ {
+            let dq = next[i] - q[i];
+            assert!(
+                dq >= lower[i] - 1e-12 && dq <= upper[i] + 1e-12,
+                "joint {i}: {dq}"
+            );
+        }
+        // Wide bounds around a reachable point: it is reached, as by the velocity box.
+        let near = Translation3::from(Vector3::new(0.003, 0.001, -0.002)) * tool;
+        let next = box_bounded_step(&model, &q, &near, &[-0.05; NQ], &[0.05; NQ]);
+        let reached = ArmFrames::new(&model, &next).tool;
+        assert!((reached.translation.vector - near.translation.vector).norm() < 1e-4);
     }
 }

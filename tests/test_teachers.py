@@ -9,7 +9,12 @@ import pytest
 
 import srl_gym  # noqa: F401 (registers the ids)
 from srl_gym import evaluate
-from srl_gym.teachers import SecureGraspTeacher, _rotation_vector, _turn, make_teacher
+from srl_gym.teachers import (
+    SecureGraspTeacher,
+    _rotation_vector,
+    _turn,
+    make_teacher,
+)
 
 
 def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
@@ -128,8 +133,10 @@ def test_dagger_context_stages_act_unlabelled(secure_ee):
     # every labelled step is in stage 7: stage 8 (after the grasp) was the hold policy's, unlabelled
     stages = np.argmax(result.observations[:, stage], axis=1) + 1
     assert len(stages) > 100 and set(stages.tolist()) == {7}
-    with pytest.raises(ValueError, match="context must map stages 1..8"):
-        imitation.dagger("srl_gym/Secure-v0", teacher, rounds=1, control_mode="ee_delta", context={9: teacher})
+    with pytest.raises(ValueError, match=r"context must map stages 1\.\.8"):
+        imitation.dagger(
+            "srl_gym/Secure-v0", teacher, rounds=1, control_mode="ee_delta", context={9: teacher}
+        )
 
 
 def test_reach_grasp_teacher_grasps_the_tube():

@@ -317,9 +317,11 @@ def input_indices(
     kinematic: bool,
 ) -> list[int]:
     """The feature indices (:class:`NormalizingExtractor`'s ``keep``) of the observation fields
-    ``inputs`` (names of ``layout``), followed by the relative features whose TCP field is among them
-    (``relative``: :func:`relative_indices`'s pairs) and the kinematic ones (``kinematic``). Raises
-    ``ValueError`` naming an unknown field and the known ones."""
+    ``inputs`` (names of ``layout``), followed by the relative features of the arms whose TCP field is
+    among them (``relative``: :func:`relative_indices`'s pairs: sub-goal, both hands and the tube minus
+    that TCP, whether or not those points are inputs themselves: where the worker's hands are relative
+    to the tool matters near them) and the kinematic ones (``kinematic``). Raises ``ValueError`` naming
+    an unknown field and the known ones."""
     unknown = [name for name in inputs if name not in layout]
     if unknown or not inputs:
         raise ValueError(

@@ -96,11 +96,11 @@ def test_evaluate_runs_a_teacher_and_matches_its_own_loop():
     assert result["summary"]["robot_human_contacts"] == 0
 
 
-def test_a_teacher_labels_dagger(secure_ee):
+def _one_dagger_round(teacher, **kwargs):
+    """One DAgger round of one Secure-v0 episode labelled by ``teacher`` (a few gradient steps)."""
     from srl_gym import imitation
 
-    teacher = SecureGraspTeacher(secure_ee)
-    result = imitation.dagger(
+    return imitation.dagger(
         "srl_gym/Secure-v0",
         teacher,
         rounds=1,
@@ -108,7 +108,13 @@ def test_a_teacher_labels_dagger(secure_ee):
         control_mode="ee_delta",
         batches_per_round=5,
         seed=0,
+        **kwargs,
     )
+
+
+def test_a_teacher_labels_dagger(secure_ee):
+    teacher = SecureGraspTeacher(secure_ee)
+    result = _one_dagger_round(teacher)
     assert len(result.observations) == len(result.labels) > 100
     assert np.array_equal(result.labels, teacher.predict(result.observations)[0])
 
@@ -120,16 +126,7 @@ def test_dagger_context_stages_act_unlabelled(secure_ee):
     layout = secure_ee.unwrapped.observation_layout
     stage = slice(*layout["stage/one_hot"])
     teacher = SecureGraspTeacher(secure_ee)
-    result = imitation.dagger(
-        "srl_gym/Secure-v0",
-        teacher,
-        rounds=1,
-        episodes_per_round=1,
-        control_mode="ee_delta",
-        batches_per_round=5,
-        seed=0,
-        context={8: HoldPolicy(layout)},
-    )
+    result = _one_dagger_round(teacher, context={8: HoldPolicy(layout)})
     # every labelled step is in stage 7: stage 8 (after the grasp) was the hold policy's, unlabelled
     stages = np.argmax(result.observations[:, stage], axis=1) + 1
     assert len(stages) > 100 and set(stages.tolist()) == {7}

@@ -29,6 +29,14 @@ use super::mocap_filter::MocapFilter;
 use super::observed::{ObservationIndex, Observed};
 use super::scene::PlanningScene;
 
+/// y–z distance (m) between the main gripper and its observed tracing target at which the holding
+/// arm starts tracing already in stage 2, before the worker stands. Unperturbed the offset stays below
+/// 0.5 mm there (the arm holds still, as in the study); under `"mild"` the tracker's noise puts it at
+/// 3 mm (median of 40 episodes' largest), and a hand jerk took it to 19 mm before tracing began. At
+/// 5 mm the noise alone started tracing early in many episodes and one of them lost the hand
+/// (docs/perturbations.md).
+pub const EARLY_TRACE_OFFSET: f64 = 0.01;
+
 /// The expert's settings.
 #[derive(Debug, Clone)]
 pub struct ExpertOptions {
@@ -158,6 +166,9 @@ pub struct Expert {
     pub(super) grasp_rot: [Option<UnitQuaternion<f64>>; 2],
     /// How far the tracer's orientation schedule has advanced (0 … 1).
     pub(super) trace_s: Option<f64>,
+    /// Whether the main arm traces already in stage 2: once the carrying hand has moved off the
+    /// gripper by more than [`EARLY_TRACE_OFFSET`] while it holds (kept for the rest of the episode).
+    pub(super) trace_early: bool,
     pub(super) initialized: bool,
     /// The lift channel's velocity at the last step (its change is the base's acceleration).
     pub(super) prev_lift_velocity: f64,
@@ -224,6 +235,7 @@ impl Expert {
             plan_channels: [0.0; 7],
             grasp_rot: [None; 2],
             trace_s: None,
+            trace_early: false,
             initialized: false,
             prev_lift_velocity: 0.0,
             plans: Vec::new(),
@@ -242,6 +254,7 @@ impl Expert {
         self.initialized = false;
         self.grasp_rot = [None; 2];
         self.trace_s = None;
+        self.trace_early = false;
         self.plans.clear();
         self.last = None;
         self.sent_targets = None;
@@ -283,11 +296,22 @@ impl Expert {
             self.prev_lift_velocity = o.channel_velocities[0];
             self.initialized = true;
         }
-        // Main arm: approach the tube in stage 2, trace while carrying, hold otherwise.
+        // Main arm: approach the tube in stage 2, trace while carrying, hold otherwise; in stage 2,
+        // once holding, trace as soon as the hand moves off the gripper (a jerk before the stand).
         if o.holds[2] {
             self.phase[0] = Phase::Hold;
             self.gripper[0] = 1.0;
-            if o.stage.is_tracing() || o.stage == Stage::Secure {
+            // (not in torque mode: there the expert's own 50 Hz PID leaves the holding arm more
+            // than the offset off its target at rest, unperturbed)
+            if o.stage == Stage::Grasp
+                && !self.trace_early
+                && self.codec.mode() != ControlMode::Torque
+            {
+                let off = o.tool_pos[0] - o.goal[0];
+                self.trace_early = off.y.hypot(off.z) > EARLY_TRACE_OFFSET;
+            }
+            let early = o.stage == Stage::Grasp && self.trace_early;
+            if o.stage.is_tracing() || o.stage == Stage::Secure || early {
                 self.trace(&o);
             }
         } else if o.stage == Stage::Grasp {

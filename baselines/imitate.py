@@ -18,7 +18,8 @@ the labelling ``ExpertPolicy`` (e.g. ``{"approach_from_observation": true, "seed
 ``{"perturbation": "mild"}``), and optional ``teacher``: ``{"name": ..., keywords}`` of a scripted
 teacher of :mod:`srl_gym.teachers` that labels instead of the expert (``expert`` must then be absent),
 optional ``context``: a stage map like a stage-gated manifest's (``{"1": "hold", "2": "model.zip",
-"7-8": "other.zip"}``, :mod:`srl_gym.stage_gated`) of fixed skills that act, unlabelled, in those
+"7-8": "other.zip"}``, :mod:`srl_gym.stage_gated`; zip paths from the working directory, as the
+config's other paths) of fixed skills that act, unlabelled, in those
 stages, in training and in validation (the learner is trained in the states they leave, and validated on
 the whole chain), and optional ``init_from``: a model zip to continue from (its normalisation kept).
 Training

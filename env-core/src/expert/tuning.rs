@@ -18,62 +18,34 @@ struct Tunable {
     field: fn(&mut ExpertOptions) -> &mut f64,
 }
 
+/// A table row (keeps the table one line per field).
+const fn tunable(
+    name: &'static str,
+    low: f64,
+    high: f64,
+    field: fn(&mut ExpertOptions) -> &mut f64,
+) -> Tunable {
+    Tunable {
+        name,
+        low,
+        high,
+        field,
+    }
+}
+
 /// The settable fields, one row each (the only list of them).
 const TUNABLE: [Tunable; 9] = [
-    Tunable {
-        name: "velocity_scale",
-        low: 0.01,
-        high: 1.0,
-        field: |o| &mut o.velocity_scale,
-    },
-    Tunable {
-        name: "max_acceleration",
-        low: 0.01,
-        high: 100.0,
-        field: |o| &mut o.max_acceleration,
-    },
-    Tunable {
-        name: "pregrasp_height",
-        low: 0.0,
-        high: 0.5,
-        field: |o| &mut o.pregrasp_height,
-    },
-    Tunable {
-        name: "descend_time",
-        low: 0.05,
-        high: 10.0,
-        field: |o| &mut o.descend_time,
-    },
-    Tunable {
-        name: "lookahead",
-        low: 0.0,
-        high: 0.5,
-        field: |o| &mut o.lookahead,
-    },
-    Tunable {
-        name: "replan_threshold",
-        low: 0.0,
-        high: 10.0,
-        field: |o| &mut o.replan_threshold,
-    },
-    Tunable {
-        name: "max_joint_jump",
-        low: 0.001,
-        high: 1.0,
-        field: |o| &mut o.max_joint_jump,
-    },
-    Tunable {
-        name: "null_space_step",
-        low: 0.0,
-        high: 0.1,
-        field: |o| &mut o.null_space_step,
-    },
-    Tunable {
-        name: "orientation_catch_up",
-        low: 0.0,
-        high: 0.5,
-        field: |o| &mut o.orientation_catch_up,
-    },
+    tunable("velocity_scale", 0.01, 1.0, |o| &mut o.velocity_scale),
+    tunable("max_acceleration", 0.01, 100.0, |o| &mut o.max_acceleration),
+    tunable("pregrasp_height", 0.0, 0.5, |o| &mut o.pregrasp_height),
+    tunable("descend_time", 0.05, 10.0, |o| &mut o.descend_time),
+    tunable("lookahead", 0.0, 0.5, |o| &mut o.lookahead),
+    tunable("replan_threshold", 0.0, 10.0, |o| &mut o.replan_threshold),
+    tunable("max_joint_jump", 0.001, 1.0, |o| &mut o.max_joint_jump),
+    tunable("null_space_step", 0.0, 0.1, |o| &mut o.null_space_step),
+    tunable("orientation_catch_up", 0.0, 0.5, |o| {
+        &mut o.orientation_catch_up
+    }),
 ];
 
 impl ExpertOptions {

@@ -148,7 +148,8 @@ m.policy.optimizer = m.policy.optimizer_class(m.policy.parameters(), lr=1e-4); m
                       # skills around it leave (imitate.py's context): the Trace-v0 DAgger-ee learner on
                       # stages 3-6 between a held stage 1, the Reach learner in 2 and the Secure teacher in
                       # 7-8 (configs/dagger_assembly_trace_ee.json, 30 min), then the Secure learner on 7-8
-                      # after those learners (configs/dagger_assembly_secure_ee.json, 25 min); 100 seeds
+                      # after those learners (configs/dagger_assembly_secure_ee.json, 25 min); the chain
+                      # holds still in stages 1 and 8 as the expert does (its Secure learner acts in 7); 100 seeds
       mkdir -p baselines/models/chain  # the chain's parts, not evaluated alone (eval_imitation)
       for part in trace secure; do
         run=dagger-$part-ee_assembly_s0

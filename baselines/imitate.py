@@ -4,7 +4,8 @@
         --wall-minutes 10 --out baselines/runs/dagger-joint_secure_s0
 
 The config (JSON) holds ``env``, ``control_mode``, ``algo`` (``"bc"``: one round of pure expert data,
-``beta`` 1; ``"dagger"``: ``rounds`` rounds with the expert acting with probability ``beta ** round``),
+``beta`` 1; ``"dagger"``: ``rounds`` rounds with the expert acting with probability ``beta ** round``,
+or ``beta[round]`` where ``beta`` is a list),
 ``episodes_per_round`` (BC: the number of expert episodes), ``batches_per_round``, optional
 ``epochs_per_round`` (at least that many passes over the aggregate per round), ``memoryless_stages``
 (stages whose labels come from an expert reset before each label: :func:`srl_gym.imitation.dagger`),
@@ -21,7 +22,10 @@ optional ``context``: a stage map like a stage-gated manifest's (``{"1": "hold",
 "7-8": "other.zip"}``, :mod:`srl_gym.stage_gated`; zip paths from the working directory, as the
 config's other paths) of fixed skills that act, unlabelled, in those
 stages, in training and in validation (the learner is trained in the states they leave, and validated on
-the whole chain), and optional ``init_from``: a model zip to continue from (its normalisation kept).
+the whole chain), optional ``validation_context``: a stage map over ``context`` for validation and the
+final selection only (``{"8": "hold"}``: the learner is labelled in stage 8, which teaches it to close
+and keep the grasp, but is chosen for the chain that holds still there), and optional ``init_from``: a
+model zip to continue from (its normalisation kept).
 Training
 episodes use seeds ``seed, seed + 1, …``.
 
@@ -122,6 +126,21 @@ def select_model(
     return {"seeds": [seed, seed + episodes - 1], "picked": picked, **scores}
 
 
+def stage_map(cfg: dict[str, Any], key: str, config: str, env_id: str, mode: str) -> dict[int, Any] | None:
+    """The fixed skills of the config's stage map ``key`` (``context``, ``validation_context``), loaded
+    for ``env_id`` in ``mode``; ``None`` where the config has none."""
+    if key not in cfg:
+        return None
+    from srl_gym.stage_gated import load_stage_policies, stage_entries
+
+    env = gym.make(env_id, control_mode=mode, **cfg.get("env_kwargs", {}))
+    where = f"{config}: {key}"
+    try:
+        return load_stage_policies(stage_entries(cfg[key], Path.cwd(), where), env, where)
+    finally:
+        env.close()
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--config", required=True)
@@ -148,7 +167,8 @@ def main(argv: list[str] | None = None) -> int:
         training_options = [{"stage": int(k)} for k in cfg["training_stages"]]
     algo = cfg.get("algo", "dagger")
     rounds = 1 if algo == "bc" else int(cfg["rounds"])
-    beta: Any = [1.0] if algo == "bc" else float(cfg.get("beta", 0.5))
+    beta: Any = [1.0] if algo == "bc" else cfg.get("beta", 0.5)  # p (beta_i = p ** i) or one per round
+    beta = [float(b) for b in beta] if isinstance(beta, list) else float(beta)
     val_episodes, val_seed = int(cfg.get("val_episodes", 10)), int(cfg.get("val_seed", 5000))
     load0 = os.getloadavg()[0]
     t0 = time.perf_counter()
@@ -162,7 +182,7 @@ def main(argv: list[str] | None = None) -> int:
         samples += record["steps"]
         wall_train = time.perf_counter() - t0
         record.update(
-            validate(model, env_id, mode, val_episodes, val_seed, options, cfg.get("env_kwargs"), context)
+            validate(model, env_id, mode, val_episodes, val_seed, options, cfg.get("env_kwargs"), val_context)
         )
         err = record["val_max_tracking_error_yz_m"]
         rank = score(record)
@@ -193,14 +213,13 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(rows[-1] | {"val_failures": record["val_failures"]}), flush=True)
         return time.perf_counter() - t0 < 60 * a.wall_minutes
 
-    context = None
-    if "context" in cfg:
-        from srl_gym.stage_gated import load_stage_policies, stage_entries
-
-        context_env = gym.make(env_id, control_mode=mode, **cfg.get("env_kwargs", {}))
-        where = f"{a.config}: context"
-        context = load_stage_policies(stage_entries(cfg["context"], Path.cwd(), where), context_env, where)
-        context_env.close()
+    context = stage_map(cfg, "context", a.config, env_id, mode)
+    val_context = context
+    if "validation_context" in cfg:
+        val_context = {
+            **(context or {}),
+            **(stage_map(cfg, "validation_context", a.config, env_id, mode) or {}),
+        }
     initial = None
     if "init_from" in cfg:
         from stable_baselines3 import PPO
@@ -240,7 +259,7 @@ def main(argv: list[str] | None = None) -> int:
     result.model.save(out / "final_model.zip")
     selection = None
     if int(cfg.get("selection_episodes", 0)) > 0 and best["round"] != rows[-1]["round"]:
-        selection = select_model(out, cfg, env_id, mode, val_seed + val_episodes, options, context)
+        selection = select_model(out, cfg, env_id, mode, val_seed + val_episodes, options, val_context)
         if selection["picked"] == "final":
             best = {"round": rows[-1]["round"], "wall_s": wall, "samples": samples}
             (out / "best_model.zip").write_bytes((out / "final_model.zip").read_bytes())

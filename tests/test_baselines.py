@@ -175,6 +175,28 @@ def test_dagger_then_bc_ppo_warm_start_smoke(tmp_path: Path) -> None:
     assert "Reach-v0 target" in table
 
 
+def test_imitate_beta_list_and_validation_context(tmp_path: Path) -> None:
+    """``beta`` as one value per round is the mixture's schedule; ``validation_context`` acts in
+    validation only: with Reach-v0's one stage given to the scripted teacher there, validation succeeds
+    where the tiny learner (2 rounds, 5 batches) could not, and the training mixture still labels."""
+    cfg = json.loads((BASELINES / "configs" / "dagger_tiny.json").read_text())
+    cfg |= {
+        "control_mode": "ee_delta",
+        "beta": [1.0, 0.7],
+        "validation_context": {"2": "teacher:reach_grasp"},
+    }
+    path = tmp_path / "cfg.json"
+    path.write_text(json.dumps(cfg))
+    out = tmp_path / "run"
+    _run(str(BASELINES / "imitate.py"), "--config", str(path), "--seed", "0", "--out", str(out))
+    with open(out / "progress.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [float(r["beta"]) for r in rows] == [1.0, 0.7]
+    assert all(float(r["success_rate"]) == 1.0 for r in rows)  # validation: the teacher acted
+    assert float(rows[0]["mixture_success_rate"]) == 1.0  # training round 0: the expert acted
+    assert int(rows[-1]["dataset_size"]) > int(rows[0]["dataset_size"]) > 0
+
+
 def test_ppo_ee_delta_smoke(tmp_path: Path) -> None:
     """PPO in task space (``control_mode="ee_delta"``) for 2,048 steps; the zip names its control mode."""
     out = tmp_path / "ppo_ee"

@@ -11,7 +11,8 @@ Saved as a JSON manifest beside (or relative to) its model zips::
 ``srl-gym evaluate --policy composite.json`` and ``baselines/evaluate.py`` load it like a model zip.
 Every stage 1…8 must map to exactly one model, and every model must act in the manifest's control mode.
 Instead of a zip a stage may name ``"hold"`` (:class:`HoldPolicy`: the arms keep their targets and
-grippers, as the expert does while the worker squats in stage 1; ``joint_delta`` and ``ee_delta`` only)
+grippers, as the expert does in stage 1, while the worker squats, and in stage 8, while both arms hold
+the tube and the worker lets go; ``joint_delta`` and ``ee_delta`` only)
 or ``"teacher:NAME"`` (a scripted teacher of :mod:`srl_gym.teachers`). :func:`stage_entries` and
 :func:`load_stage_policies` read such a stage map on its own, e.g. as the fixed skills around a learner
 (``baselines/imitate.py``'s ``context``).

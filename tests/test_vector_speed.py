@@ -1,14 +1,17 @@
-"""The vector env is not slower per env-step than single envs: a batch of 64 on one thread against 64
-single-env steps, timed alternately in short windows, compared only by ratio (no absolute timings)."""
+"""The vector env is not slower per env-step than single envs (a batch of 64 on one thread against 64
+single-env steps), and a second thread speeds up a batch of 8: timed alternately in short windows,
+compared only by ratio (no absolute timings)."""
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 from collections.abc import Callable
 
 import gymnasium as gym
 import numpy as np
+import pytest
 
 from srl_gym import _core
 
@@ -52,3 +55,28 @@ def test_batch_of_64_on_one_thread_is_not_slower_than_64_single_steps() -> None:
     ratios = [seconds_per_call(vector_step) / seconds_per_call(single_steps) for _ in range(WINDOWS)]
     ratio = statistics.median(ratios)
     assert ratio <= MAX_TIME_RATIO, f"batch/single time per env-step {ratio:.2f} (windows {ratios})"
+
+
+#: At N = 8, two threads must step the batch at least this many times as fast as one. They do 1.7-1.8
+#: times on the 2-core machine (two independent processes: 1.9-2.0); with a pool whose workers sleep
+#: between calls it was 0.9-1.2 there (two thread wake-ups of ~35 µs per ~350 µs call).
+MIN_TWO_THREAD_SPEEDUP = 1.2
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs two cores")
+def test_two_threads_step_a_batch_of_8_faster_than_one() -> None:
+    actions = np.zeros((8, _core.ACTION_SIZE), np.float32)
+    venvs = {}
+    for threads in (1, 2):
+        venv = gym.make_vec(
+            "srl_gym/Assembly-v0", num_envs=8, vectorization_mode="vector_entry_point", threads=threads
+        )
+        venv.reset(seed=0)
+        venv.step(actions)  # warm-up
+        venvs[threads] = venv
+    speedups = [
+        seconds_per_call(lambda: venvs[1].step(actions)) / seconds_per_call(lambda: venvs[2].step(actions))
+        for _ in range(WINDOWS)
+    ]
+    speedup = statistics.median(speedups)
+    assert speedup >= MIN_TWO_THREAD_SPEEDUP, f"2 threads / 1 thread {speedup:.2f} (windows {speedups})"

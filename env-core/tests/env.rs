@@ -838,8 +838,9 @@ fn batch_matches_singles(n: usize, threads: usize) {
 
 #[test]
 fn batch_env_equals_single_envs() {
+    // 4 threads for 3 envs: more threads than envs (and than this machine's cores).
     for n in [1, 3, 8] {
-        for threads in [1, 2] {
+        for threads in [1, 2, 4] {
             batch_matches_singles(n, threads);
         }
     }

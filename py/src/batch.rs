@@ -1,4 +1,4 @@
-//! `srl_gym._core.BatchEnv`: N environments stepped in parallel by the calling thread and a rayon pool (binds
+//! `srl_gym._core.BatchEnv`: N environments stepped in parallel by the calling thread and a worker pool (binds
 //! `env_core::env::batch::BatchEnv`).
 //!
 //! One Python call per batch step: `step(actions)` checks the `(N, 16)` actions, releases the GIL and

@@ -1,9 +1,10 @@
-//! N environments of one configuration stepped in parallel on a dedicated rayon pool (the vector env's
-//! core, docs/architecture.md).
+//! N environments of one configuration stepped in parallel on a dedicated worker pool (the vector
+//! env's core, docs/architecture.md).
 //!
-//! The batch owns its envs and, for `threads > 1`, a `ThreadPool` of `threads - 1` workers: a step splits
-//! the envs into `threads` contiguous chunks, steps the first on the calling thread and the others on the
-//! workers, so one thread never hands off (no wake-up latency) and the caller is one of the `threads`.
+//! The batch owns its envs and, for `threads > 1`, a [`WorkerPool`] of `threads - 1` workers that spin
+//! briefly between calls instead of sleeping: a step splits the envs into `threads` contiguous chunks,
+//! and the calling thread and the workers each claim one (a worker that wakes late leaves its chunk to
+//! whichever thread is free first).
 //! `step` validates the whole batch first
 //! (shapes, non-finite actions, envs that need a reset), so on error nothing has been stepped, then steps
 //! every env in parallel writing into caller-owned, row-major buffers. Env `i` is seeded with `seed + i`
@@ -11,8 +12,10 @@
 //! Autoreset is left to the caller ([`BatchEnv::reset_one`]); each env keeps the [`StepInfo`] of its
 //! last reset or step ([`Env::info`]) for info dicts.
 
-use rayon::ThreadPool;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
+use super::worker_pool::WorkerPool;
 use super::{Env, EnvConfig, ResetOptions, StepInfo, ACTION_SIZE};
 use crate::error::{Error, Result};
 
@@ -21,7 +24,7 @@ use crate::error::{Error, Result};
 pub struct BatchEnv {
     envs: Vec<Env>,
     /// `threads - 1` workers beside the calling thread; `None` for one thread.
-    pool: Option<ThreadPool>,
+    pool: Option<WorkerPool>,
     threads: usize,
     obs_size: usize,
 }
@@ -55,11 +58,8 @@ impl BatchEnv {
         let pool = if threads == 1 {
             None
         } else {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads - 1)
-                .thread_name(|i| format!("srl-batch-{i}"))
-                .build()
-                .map_err(|e| Error::InvalidOption {
+            let pool =
+                WorkerPool::new(threads - 1, "srl-batch").map_err(|e| Error::InvalidOption {
                     name: "threads".into(),
                     value: format!("{threads} ({e})"),
                     allowed: "a thread count the system can start".into(),
@@ -153,7 +153,7 @@ impl BatchEnv {
     /// The first (lowest-index) reset error.
     pub fn reset_all_with(&mut self, seed: u64, options: ResetOptions) -> Result<()> {
         let mut items: Vec<(usize, &mut Env)> = self.envs.iter_mut().enumerate().collect();
-        run_chunks(self.pool.as_ref(), &mut items, |(i, env)| {
+        run_items(self.pool.as_mut(), &mut items, |(i, env)| {
             env.reset(seed.wrapping_add(*i as u64), options).map(|_| ())
         })
     }
@@ -318,7 +318,7 @@ impl BatchEnv {
                 },
             )
             .collect();
-        run_chunks(self.pool.as_ref(), &mut items, |item| {
+        run_items(self.pool.as_mut(), &mut items, |item| {
             let r = item.env.step(item.action)?;
             item.obs.copy_from_slice(item.env.observation());
             *item.reward = r.reward;
@@ -339,30 +339,35 @@ struct StepItem<'a> {
     truncated: &'a mut bool,
 }
 
-/// Runs `work` on every item, split into contiguous chunks, one per thread: the first chunk on the
-/// calling thread, the others on `pool`'s workers (none: all on the calling thread). Every chunk runs to
-/// its first error; the lowest-index error is returned.
-fn run_chunks<T: Send>(
-    pool: Option<&ThreadPool>,
+/// Runs `work` on every item, in contiguous chunks, one per thread of `pool` (none: all on the calling
+/// thread). A thread takes the next unclaimed chunk until none is left, so a worker that wakes late
+/// leaves its chunk to one that is free. Each chunk runs to its first error; the lowest-index error is
+/// returned (the same for every thread count).
+fn run_items<T: Send>(
+    pool: Option<&mut WorkerPool>,
     items: &mut [T],
     work: impl Fn(&mut T) -> Result<()> + Sync,
 ) -> Result<()> {
-    let run = |chunk: &mut [T]| chunk.iter_mut().try_for_each(&work);
-    let threads = pool.map_or(1, |p| p.current_num_threads() + 1);
     let Some(pool) = pool.filter(|_| items.len() > 1) else {
-        return run(items);
+        return items.iter_mut().try_for_each(work);
     };
-    let size = items.len().div_ceil(threads);
-    let mut chunks = items.chunks_mut(size);
-    let first = chunks.next().unwrap_or_default();
-    let mut results: Vec<(&mut [T], Result<()>)> = chunks.map(|c| (c, Ok(()))).collect();
-    let first_result = pool.in_place_scope(|scope| {
-        for (chunk, result) in &mut results {
-            let run = &run;
-            scope.spawn(move |_| *result = run(chunk));
+    // Contiguous chunks, not envs claimed one at a time: measured 1.90 against 1.75 times one thread
+    // at N = 8 (criterion `batch/step`), each thread's envs staying in its own cache.
+    let size = items.len().div_ceil(pool.threads());
+    // One lock per chunk, taken once by the thread that claims it: uncontended, no unsafe aliasing.
+    let chunks: Vec<Mutex<(&mut [T], Result<()>)>> = items
+        .chunks_mut(size)
+        .map(|chunk| Mutex::new((chunk, Ok(()))))
+        .collect();
+    let next = AtomicUsize::new(0);
+    pool.run(&|| {
+        while let Some(chunk) = chunks.get(next.fetch_add(1, Ordering::Relaxed)) {
+            let mut chunk = chunk.lock().unwrap_or_else(|e| e.into_inner());
+            let (items, result) = &mut *chunk;
+            *result = items.iter_mut().try_for_each(&work);
         }
-        run(first)
     });
-    first_result?;
-    results.into_iter().try_for_each(|(_, r)| r)
+    chunks
+        .into_iter()
+        .try_for_each(|chunk| chunk.into_inner().unwrap_or_else(|e| e.into_inner()).1)
 }

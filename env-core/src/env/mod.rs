@@ -38,6 +38,7 @@ pub mod snapshot;
 pub mod stages;
 mod state;
 mod tracing;
+pub mod worker_pool;
 pub mod world;
 
 pub use action::{wrap_angle, ACTION_SIZE};

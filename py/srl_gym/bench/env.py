@@ -13,6 +13,9 @@ capsule contacts on, dt = 2 ms) and Gymnasium's ``Pusher-v5``.
 - vector env: ``make_vec(..., vectorization_mode="vector_entry_point")``, zero actions, env-steps/s =
   N × batch steps/s; the wrapper's own overhead is the time in its ``step`` outside the core
   ``BatchEnv.step`` (autoresets included), per env-step.
+- parallel reference: two independent processes each stepping a single env at once against one alone
+  (summed rates): the most two threads can give on this machine as it is shared now; the vector env's
+  2-thread ratios are to be read against it.
 - memory: RSS growth of the process per env when a 64-env batch is built and reset.
 
 Numbers depend on the machine and its load; run on an idle machine and compare rows of one run.
@@ -103,6 +106,29 @@ def single_rate(min_time: float) -> float:
         return 100
 
     return rate(step, min_time)
+
+
+def _single_rate_worker(args: tuple[float, Any]) -> float:
+    """One process of :func:`process_scaling`: waits for the others, then times :func:`single_rate`."""
+    min_time, barrier = args
+    barrier.wait()
+    return single_rate(min_time)
+
+
+def process_scaling(processes: int, min_time: float) -> float:
+    """This machine's own parallel ceiling: the summed single-env rate of ``processes`` independent
+    processes stepping at once, over one process's rate, measured now (no threads, no shared state:
+    what the cores give, however the host shares them)."""
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("spawn")
+    totals = []
+    for k in (1, processes):
+        with ctx.Manager() as manager:
+            barrier = manager.Barrier(k)
+            with ctx.Pool(k) as pool:
+                totals.append(sum(pool.map(_single_rate_worker, [(min_time, barrier)] * k)))
+    return totals[1] / totals[0]
 
 
 class _TimedCore:
@@ -298,6 +324,12 @@ def measure(min_time: float) -> dict[str, Any]:
             )
     for n in (8, 64):
         add(f"vector env N={n}, 2 threads / 1 thread", vec[n, 2] / vec[n, 1], "×", "goal ≥ 1.9")
+    add(
+        "  reference: 2 single-env processes / 1",
+        process_scaling(2, min_time),
+        "×",
+        "this machine's ceiling for 2 threads, now",
+    )
     overhead = wrapper_overhead(64, 1, min_time)
     add("vector wrapper overhead, N=64, 1 thread", 1e6 * overhead, "µs/env-step", "goal ≤ 2")
     sb3 = sb3_rate(8, 2, min_time)

@@ -210,3 +210,32 @@ def test_core_info_dicts_equal_per_env_infos() -> None:
         assert info.keys() == expected.keys()
         for key, value in info.items():
             np.testing.assert_equal(value, expected[key])
+
+
+def test_core_any_done_is_done_any() -> None:
+    # Env 1 ends after one step, env 0 after three (max_episode_steps counts per env from its reset).
+    core = _core.BatchEnv("reach", '{"max_episode_steps": 3}', 2, 2)
+    assert core.any_done() and core.done().all()  # never reset
+    core.reset(0)
+    assert not core.any_done()
+    zeros = np.zeros((2, _core.ACTION_SIZE), np.float32)
+    core.step(zeros)
+    core.step(zeros)
+    core.reset_one(1, 9)
+    assert not core.any_done()
+    core.step(zeros)
+    assert core.any_done() == core.done().any() and core.done().tolist() == [True, False]
+
+
+def test_vector_info_masks_are_all_true_and_read_only() -> None:
+    venv = make_vec(3, 1)
+    _, infos = venv.reset(seed=0)
+    _, _, _, _, step_infos = venv.step(np.zeros((3, _core.ACTION_SIZE), np.float32))
+    for info in (infos, step_infos):
+        masks = [(k, v) for k, v in info.items() if k.startswith("_")]
+        masks += [(k, v) for k, v in info["reward_terms"].items() if k.startswith("_")]
+        assert len(masks) == 18  # 10 keys and 8 reward terms
+        for key, mask in masks:
+            assert mask.dtype == bool and mask.shape == (3,) and mask.all(), key
+            with pytest.raises(ValueError, match="read-only"):
+                mask[0] = False

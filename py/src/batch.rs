@@ -300,6 +300,14 @@ impl BatchEnv {
         Ok(PyArray1::from_vec(py, v))
     }
 
+    /// Whether any env needs a reset before it can step (`done().any()` without building the array:
+    /// the vector env asks once per step).
+    fn any_done(&self, py: Python<'_>) -> PyResult<bool> {
+        let n = self.num_envs;
+        self.inner
+            .run(py, move |s| (0..n).any(|i| s.batch.is_done(i)))
+    }
+
     /// Env `i`'s running measures (`None` before its first reset).
     fn metrics<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Option<Bound<'py, PyDict>>> {
         self.check_index(i)?;

@@ -210,7 +210,9 @@ pub fn info_dict<'py>(py: Python<'py>, info: &StepInfo) -> PyResult<Bound<'py, P
 
 /// The infos of N envs as columns: `{key: (N, ...) array}` (str keys as object arrays, `reward_terms`
 /// as a dict of `(N,)` arrays). With `masks`, every key (nested ones included) has a `_key` beside it:
-/// an all-`True` `(N,)` bool array of its own (Gymnasium's vector form, where every env has an info).
+/// an all-`True` `(N,)` bool array (Gymnasium's vector form, where every env has an info). The masks of
+/// one call are one read-only array: 18 arrays cost ~2 µs a call, a fifth of the vector env's own time
+/// at N = 1, and read-only, a write meant for one key raises instead of changing them all.
 pub fn info_columns<'py>(
     py: Python<'py>,
     infos: &[StepInfo],
@@ -220,17 +222,21 @@ pub fn info_columns<'py>(
     let keys = keys(py);
     let d = PyDict::new(py);
     // `from_slice` copies into NumPy's own memory: cheaper than wrapping a Rust allocation.
-    let all_true = vec![true; n];
+    let mask = masks.then(|| {
+        let all_true = PyArray1::from_slice(py, &vec![true; n]);
+        drop(all_true.readwrite().make_nonwriteable());
+        all_true
+    });
     let set =
         |d: &Bound<'py, PyDict>, key: &Py<PyString>, value: Bound<'py, PyAny>| -> PyResult<()> {
             d.set_item(key.bind(py), value)?;
-            if masks {
+            if let Some(mask) = &mask {
                 let (_, mask_key) = keys
                     .masks
                     .iter()
                     .find(|(k, _)| k.is(key))
                     .ok_or_else(|| PyKeyError::new_err(key.clone_ref(py)))?;
-                d.set_item(mask_key.bind(py), PyArray1::from_slice(py, &all_true))?;
+                d.set_item(mask_key.bind(py), mask)?;
             }
             Ok(())
         };

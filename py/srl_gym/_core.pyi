@@ -239,8 +239,8 @@ class BatchEnv(EnvSpec):
     def infos(self, masks: bool = False) -> dict[str, Any]:
         """Every env's info of its last reset or step as columns, one per key of :data:`INFO_FIELDS`
         (``(N, ...)`` arrays; ``reward_terms`` a dict of ``(N,)`` arrays); with ``masks`` an all-``True``
-        ``_key`` bool array beside every key (nested ones included); :class:`InvalidCallError` before
-        every env was reset."""
+        ``_key`` bool array beside every key (nested ones included; one read-only array, shared by the
+        masks of one call); :class:`InvalidCallError` before every env was reset."""
     def info_dicts(self) -> list[_Info]:
         """Every env's info of its last reset or step in the single-env format, one dict per env;
         :class:`InvalidCallError` before every env was reset."""
@@ -249,6 +249,8 @@ class BatchEnv(EnvSpec):
         first reset)."""
     def done(self) -> _BoolArray:
         """``(N,)``: which envs need a reset."""
+    def any_done(self) -> bool:
+        """Whether any env needs a reset (``done().any()`` without the array)."""
     def metrics(self, i: int) -> dict[str, Any] | None: ...
     def get_state(self, i: int) -> str: ...
     def set_state(self, i: int, state: str) -> None: ...

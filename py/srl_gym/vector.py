@@ -201,7 +201,8 @@ class BatchDriver:
     def vector_infos(self) -> dict[str, Any]:
         """The info of every env's last reset or step in Gymnasium's dict-of-arrays form: every key of
         ``_core.INFO_FIELDS`` (``reward_terms`` a dict of arrays), each with an all-``True`` ``_key``
-        mask (every env has an info, so the keys never vary)."""
+        mask (every env has an info, so the keys never vary; the masks of one call are one read-only
+        array)."""
         return self.core.infos(masks=True)
 
     def info(self, i: int) -> dict[str, Any]:
@@ -319,6 +320,8 @@ class SrlVectorEnv(VectorEnv):
         self.observation_docs: dict[str, str] = self.driver.core.observation_docs
         self.config = cfg
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._any_autoreset = False
+        self._next_step = mode == AutoresetMode.NEXT_STEP
 
     def srl_spec(self) -> list[tuple[str, str]]:
         """(task, config overrides JSON) per sub-env, for :class:`srl_gym.ExpertPolicy`."""
@@ -333,11 +336,13 @@ class SrlVectorEnv(VectorEnv):
         if seed is not None and isinstance(seed, int | np.integer):
             self._np_random, self._np_random_seed = seeding.np_random(int(seed))
         self._autoreset[:] = False
+        self._any_autoreset = False
         return obs, self.driver.vector_infos()
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         core = self.driver.core
-        if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._autoreset.any():
+        # `_any_autoreset` is `_autoreset.any()`, asked of the core (a NumPy reduction costs ~0.6 µs).
+        if self._any_autoreset:
             # Envs whose episode ended last step are reset now, their actions ignored.
             actions = self.driver.check_actions(actions)
             resetting = self._autoreset.copy()
@@ -351,7 +356,7 @@ class SrlVectorEnv(VectorEnv):
         # The resetting envs' rows hold their reset infos, as Gymnasium's SyncVectorEnv reports them.
         infos = self.driver.vector_infos()
         done = terminated | truncated
-        if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
+        if not self._next_step and done.any():
             final_obs = np.full(self.num_envs, None, dtype=object)
             for i in np.flatnonzero(done):
                 final_obs[i] = obs[i].copy()
@@ -363,8 +368,9 @@ class SrlVectorEnv(VectorEnv):
             infos = self.driver.vector_infos()
             infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
             infos["final_info"], infos["_final_info"] = final_info, done.copy()
-        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+        if self._next_step:
             self._autoreset = done  # a new array, not a buffer of the core
+            self._any_autoreset = core.any_done()
         if self.copy:
             return obs.copy(), rewards.copy(), terminated.copy(), truncated.copy(), infos
         return obs, rewards, terminated, truncated, infos
@@ -386,6 +392,7 @@ class SrlVectorEnv(VectorEnv):
         """Restores env ``i`` from :meth:`get_state` JSON."""
         self.driver.core.set_state(i, state)
         self._autoreset[i] = False
+        self._any_autoreset = bool(self._autoreset.any())
 
     def metrics(self, i: int) -> dict[str, Any] | None:
         """Env ``i``'s running measures."""

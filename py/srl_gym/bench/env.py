@@ -13,6 +13,9 @@ capsule contacts on, dt = 2 ms) and Gymnasium's ``Pusher-v5``.
 - vector env: ``make_vec(..., vectorization_mode="vector_entry_point")``, zero actions, env-steps/s =
   N × batch steps/s; the wrapper's own overhead is the time in its ``step`` outside the core
   ``BatchEnv.step`` (autoresets included), per env-step.
+- Python loop: N single envs seeded like the vector env's N envs, stepped one after another: the
+  single env's episodes (one seed) are not the vector env's (N seeds) and one env stays in cache where N do
+  not, so this is the like-for-like reference of "batching removes Python overhead".
 - parallel reference: two independent processes each stepping a single env at once against one alone
   (summed rates): the most two threads can give on this machine as it is shared now; the vector env's
   2-thread ratios are to be read against it.
@@ -104,6 +107,25 @@ def single_rate(min_time: float) -> float:
             if te or tr:
                 env.reset()
         return 100
+
+    return rate(step, min_time)
+
+
+def loop_rate(n: int, min_time: float) -> float:
+    """``n`` single envs (``gymnasium.make(id).unwrapped``) seeded ``0 … n − 1`` like the vector env's,
+    stepped one after the other in a Python loop (zero actions, each reset when its episode ends): what
+    the vector env replaces, on the same episodes and with the same memory footprint."""
+    envs = [gym.make(ENV_ID).unwrapped for _ in range(n)]
+    for i, env in enumerate(envs):
+        env.reset(seed=i)
+    action = np.zeros(_core.ACTION_SIZE, np.float32)
+
+    def step() -> int:
+        for env in envs:
+            _, _, te, tr, _ = env.step(action)
+            if te or tr:
+                env.reset()
+        return n
 
     return rate(step, min_time)
 
@@ -322,6 +344,10 @@ def measure(min_time: float) -> dict[str, Any]:
                 "×",
                 goals.get((n, threads), ""),
             )
+    for n in (8, 64):
+        loop = loop_rate(n, min_time)
+        add(f"Python loop over {n} single envs", loop, "env-steps/s", "seeds 0…N−1, as the vector env's")
+        add(f"  vector N={n}, threads=1 / that loop", vec[n, 1] / loop, "×", "same episodes, same footprint")
     for n in (8, 64):
         add(f"vector env N={n}, 2 threads / 1 thread", vec[n, 2] / vec[n, 1], "×", "goal ≥ 1.9")
     add(

@@ -661,3 +661,56 @@ fn per_step_functions_do_not_allocate() {
     });
     assert_eq!(n, 0, "{n} allocations in the step");
 }
+
+// ---- per-step frames ------------------------------------------------------------------------------------
+
+/// `avatar_frames` (every physics step) poses only the bodies the physics reads: with every other body's
+/// pose garbage, the hands, mounts and torso come out bit-identical to the full kinematics, and
+/// `avatar_geom_poses` (once per env step) then completes every body and geom, bit-identical too.
+#[test]
+fn per_step_frames_need_only_their_bodies_and_the_geom_pass_completes_the_rest() {
+    let model = AvatarModel::default();
+    // The chains from the root to the hands, the torso and the mount bodies.
+    let mut kept = Vec::new();
+    let leaves = [model.hands[0], model.hands[1], model.torso];
+    for leaf in leaves
+        .into_iter()
+        .chain(model.mounts.iter().map(|m| m.body))
+    {
+        let mut body = Some(leaf);
+        while let Some(b) = body {
+            kept.push(b);
+            body = model.bodies[b].parent;
+        }
+    }
+    let skipped: Vec<usize> = (0..model.bodies.len())
+        .filter(|b| !kept.contains(b))
+        .collect();
+    assert_eq!(skipped.len(), 7, "head, waist, pelvis and the legs");
+    let garbage = nalgebra::Isometry3::translation(f64::NAN, 0.0, 0.0);
+    for from in KEYFRAMES {
+        for to in KEYFRAMES {
+            let mut full = AvatarData::at_keyframe(&model, &from).unwrap();
+            full.set_targets(&model, &to.channels).unwrap();
+            let mut split = full.clone();
+            for _ in 0..50 {
+                servo_step(&model, &mut full, 0.002).unwrap();
+                for &b in &skipped {
+                    split.world_from_body[b] = garbage;
+                }
+                servo_step_frames(&model, &mut split, 0.002).unwrap();
+                assert_eq!(split.hand_pos, full.hand_pos);
+                assert_eq!(split.world_from_mount, full.world_from_mount);
+                assert_eq!(
+                    split.world_from_torso(&model),
+                    full.world_from_torso(&model)
+                );
+                assert_eq!(split.torso_lin_vel, full.torso_lin_vel);
+                assert_eq!(split.torso_lin_acc, full.torso_lin_acc);
+                avatar_geom_poses(&model, &mut split);
+                assert_eq!(split.world_from_body, full.world_from_body);
+                assert_eq!(split.world_from_geom, full.world_from_geom);
+            }
+        }
+    }
+}

@@ -29,9 +29,12 @@ pub fn avatar_kinematics(model: &AvatarModel, data: &mut AvatarData) {
     avatar_geom_poses(model, data);
 }
 
-/// [`avatar_kinematics`] without the geom poses: joint values, body poses, hand sites, arm mounts and
-/// the torso's linear velocity and acceleration — what the physics needs every step. The geoms (for
-/// collision and drawing) follow with [`avatar_geom_poses`], once per environment step.
+/// [`avatar_kinematics`] without the geom poses: joint values, the poses of the bodies the physics
+/// reads (the chains from the root to the hands, the torso and the arm mounts' bodies), hand sites, arm
+/// mounts and the torso's linear velocity and acceleration — what the physics needs every step. The
+/// other bodies (head, pelvis, legs: 7 of the seed's 16, with 4 of its 11 joints) and the geoms (for
+/// collision and drawing) follow with [`avatar_geom_poses`], once per environment step; until then
+/// their poses are those of the last call of [`avatar_geom_poses`].
 pub fn avatar_frames(model: &AvatarModel, data: &mut AvatarData) {
     // Pass 1: joint values, in declaration order (coupling sources come first).
     for (j, joint) in model.joints.iter().enumerate() {
@@ -41,23 +44,8 @@ pub fn avatar_frames(model: &AvatarModel, data: &mut AvatarData) {
         };
     }
 
-    // Pass 2: body poses, root to leaves; joints are grouped by body in increasing body order.
-    let mut next_joint = 0;
-    for (b, body) in model.bodies.iter().enumerate() {
-        let world_from_parent = body
-            .parent
-            .map_or_else(Isometry3::identity, |p| data.world_from_body[p]);
-        let mut pose = world_from_parent * body.parent_from_body();
-        while next_joint < model.joints.len() && model.joints[next_joint].body == b {
-            apply_joint(
-                &mut pose,
-                &model.joints[next_joint],
-                data.joint_q[next_joint],
-            );
-            next_joint += 1;
-        }
-        data.world_from_body[b] = pose;
-    }
+    // Pass 2: the physics' body poses, root to leaves.
+    body_poses(model, data, &physics_bodies(model), true);
 
     // Pass 3: sites, mounts.
     for side in Side::BOTH {
@@ -78,10 +66,66 @@ pub fn avatar_frames(model: &AvatarModel, data: &mut AvatarData) {
     data.torso_lin_acc = lift_axis * data.qdd[CH_LIFT];
 }
 
-/// Writes every geom's world pose from the body poses (run [`avatar_frames`] first).
+/// Writes the poses of the bodies [`avatar_frames`] leaves out, then every geom's world pose from the
+/// body poses (run [`avatar_frames`] first).
 pub fn avatar_geom_poses(model: &AvatarModel, data: &mut AvatarData) {
+    body_poses(model, data, &physics_bodies(model), false);
     for (g, geom) in model.geoms.iter().enumerate() {
         data.world_from_geom[g] = data.world_from_body[geom.body] * geom.body_from_geom();
+    }
+}
+
+/// Most bodies [`physics_bodies`] tracks; a model with more has every body posed every step.
+const TRACKED_BODIES: usize = 64;
+
+/// Bit `b` set for each body whose pose the physics reads every step: the hands, the torso, the mount
+/// bodies and their ancestors (a parent precedes its children, so a chain is closed under parents).
+/// Every bit set for a model with more than [`TRACKED_BODIES`] bodies.
+fn physics_bodies(model: &AvatarModel) -> [bool; TRACKED_BODIES] {
+    if model.bodies.len() > TRACKED_BODIES {
+        return [true; TRACKED_BODIES];
+    }
+    let mut needed = [false; TRACKED_BODIES];
+    let leaves = [model.hands[0], model.hands[1], model.torso];
+    let mounts = model.mounts.iter().map(|m| m.body);
+    for leaf in leaves.into_iter().chain(mounts) {
+        let mut body = Some(leaf);
+        while let Some(b) = body.filter(|&b| !needed[b]) {
+            needed[b] = true;
+            body = model.bodies[b].parent;
+        }
+    }
+    needed
+}
+
+/// Poses, root to leaves, of the bodies `b` with `needed[b] == wanted` (all of them where the model has
+/// more than [`TRACKED_BODIES`] bodies and `wanted`; none then otherwise); their parents must be posed
+/// already or be posed by this call. Joints are grouped by body in increasing body order.
+fn body_poses(
+    model: &AvatarModel,
+    data: &mut AvatarData,
+    needed: &[bool; TRACKED_BODIES],
+    wanted: bool,
+) {
+    let tracked = model.bodies.len() <= TRACKED_BODIES;
+    let mut next_joint = 0;
+    for (b, body) in model.bodies.iter().enumerate() {
+        let first_joint = next_joint;
+        while next_joint < model.joints.len() && model.joints[next_joint].body == b {
+            next_joint += 1;
+        }
+        let posed_here = if tracked { needed[b] == wanted } else { wanted };
+        if !posed_here {
+            continue;
+        }
+        let world_from_parent = body
+            .parent
+            .map_or_else(Isometry3::identity, |p| data.world_from_body[p]);
+        let mut pose = world_from_parent * body.parent_from_body();
+        for j in first_joint..next_joint {
+            apply_joint(&mut pose, &model.joints[j], data.joint_q[j]);
+        }
+        data.world_from_body[b] = pose;
     }
 }
 

@@ -80,3 +80,25 @@ def test_two_threads_step_a_batch_of_8_faster_than_one() -> None:
     ]
     speedup = statistics.median(speedups)
     assert speedup >= MIN_TWO_THREAD_SPEEDUP, f"2 threads / 1 thread {speedup:.2f} (windows {speedups})"
+
+
+def test_more_threads_than_cores_is_not_slower_than_one_thread() -> None:
+    # Waiting threads yield between bursts of spinning; pure spinning made 4 threads on 2 cores 2x slower
+    # than one thread (8 threads: 4x). Measured with the yields: 1.7x faster than one thread.
+    threads = 2 * (os.cpu_count() or 1)
+    actions = np.zeros((8, _core.ACTION_SIZE), np.float32)
+    venvs = {}
+    for t in (1, threads):
+        venv = gym.make_vec(
+            "srl_gym/Assembly-v0", num_envs=8, vectorization_mode="vector_entry_point", threads=t
+        )
+        venv.reset(seed=0)
+        venv.step(actions)  # warm-up
+        venvs[t] = venv
+    speedups = [
+        seconds_per_call(lambda: venvs[1].step(actions))
+        / seconds_per_call(lambda: venvs[threads].step(actions))
+        for _ in range(WINDOWS)
+    ]
+    speedup = statistics.median(speedups)
+    assert speedup >= 0.9, f"{threads} threads / 1 thread {speedup:.2f} (windows {speedups})"

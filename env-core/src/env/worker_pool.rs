@@ -13,8 +13,11 @@
 //! Protocol: the caller publishes a job (a borrowed closure, its lifetime erased), sets `pending` to the
 //! number of workers and bumps `epoch`; each worker runs the job once per epoch and decrements
 //! `pending`; the caller runs the job too and returns only once `pending` is zero, so the borrow
-//! outlives every use. A worker that has seen no new epoch for [`SPIN_BEFORE_PARK`] parks, after
-//! flagging itself asleep so that the caller unparks it. Panics in the job are caught on every thread
+//! outlives every use. Waiting threads poll in short bursts of spinning with a yield between them, so
+//! that with more threads than free cores the ones with work get the cores (pure spinning made 4
+//! threads on 2 cores half as fast as one; with the yields they are as fast as 2). A worker that has
+//! seen no new epoch for [`SPIN_BEFORE_PARK`] parks, after flagging itself asleep so that the caller
+//! unparks it. Panics in the job are caught on every thread
 //! and re-raised on the caller after all have finished. In a forked child process (where the workers
 //! do not exist) the caller runs the job alone.
 
@@ -30,11 +33,7 @@ use std::time::{Duration, Instant};
 /// (~0.1–0.3 ms), short enough that an idle batch env costs no CPU.
 pub const SPIN_BEFORE_PARK: Duration = Duration::from_micros(300);
 
-/// How long the caller spins for the workers to finish before it starts yielding its core to them
-/// (on an oversubscribed machine a descheduled worker needs the core the caller spins on).
-const CALLER_SPIN: Duration = Duration::from_micros(200);
-
-/// Spins between two clock reads (a clock read costs ~25 ns; a spin hint a few).
+/// Spins between two clock reads or yields (a clock read costs ~25 ns; a spin hint a few).
 const SPINS_PER_CLOCK_READ: u32 = 64;
 
 /// A job as the workers see it: `'static` only while published (see the module docs).
@@ -199,7 +198,9 @@ fn worker_loop(shared: &Shared, index: usize) {
     }
 }
 
-/// Returns the first epoch after `seen`: spins for [`SPIN_BEFORE_PARK`], then parks until unparked.
+/// Returns the first epoch after `seen`: polls for [`SPIN_BEFORE_PARK`], then parks until unparked.
+/// Between short bursts of spinning it yields, so that with more threads than free cores the threads
+/// that have work get the cores (pure spinning made 4 threads on 2 cores 2× slower than one thread).
 fn wait_for_epoch(shared: &Shared, index: usize, seen: u64) -> u64 {
     let start = Instant::now();
     loop {
@@ -213,6 +214,7 @@ fn wait_for_epoch(shared: &Shared, index: usize, seen: u64) -> u64 {
         if start.elapsed() >= SPIN_BEFORE_PARK {
             break;
         }
+        thread::yield_now();
     }
     let flag = &shared.asleep[index];
     loop {
@@ -231,9 +233,9 @@ fn wait_for_epoch(shared: &Shared, index: usize, seen: u64) -> u64 {
     }
 }
 
-/// Waits until every worker has finished the current job: spins, then yields.
+/// Waits until every worker has finished the current job: short bursts of spinning, each followed by
+/// a yield (a descheduled worker may need the very core the caller waits on).
 fn wait_for_workers(shared: &Shared) {
-    let start = Instant::now();
     loop {
         for _ in 0..SPINS_PER_CLOCK_READ {
             if shared.pending.load(Ordering::Acquire) == 0 {
@@ -241,9 +243,7 @@ fn wait_for_workers(shared: &Shared) {
             }
             std::hint::spin_loop();
         }
-        if start.elapsed() >= CALLER_SPIN {
-            thread::yield_now();
-        }
+        thread::yield_now();
     }
 }
 

@@ -61,31 +61,15 @@ def test_batch_of_64_on_one_thread_is_not_slower_than_64_single_steps() -> None:
 #: times on the 2-core machine (two independent processes: 1.9-2.0); with a pool whose workers sleep
 #: between calls it was 0.9-1.2 there (two thread wake-ups of ~35 µs per ~350 µs call).
 MIN_TWO_THREAD_SPEEDUP = 1.2
+#: Twice as many threads as cores must not step slower than this times one thread. Waiting threads yield
+#: between bursts of spinning; pure spinning made 4 threads on 2 cores 2x slower than one thread (8: 4x).
+#: With the yields they are 1.7x faster.
+MIN_OVERSUBSCRIBED_SPEEDUP = 0.9
 
 
-@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs two cores")
-def test_two_threads_step_a_batch_of_8_faster_than_one() -> None:
-    actions = np.zeros((8, _core.ACTION_SIZE), np.float32)
-    venvs = {}
-    for threads in (1, 2):
-        venv = gym.make_vec(
-            "srl_gym/Assembly-v0", num_envs=8, vectorization_mode="vector_entry_point", threads=threads
-        )
-        venv.reset(seed=0)
-        venv.step(actions)  # warm-up
-        venvs[threads] = venv
-    speedups = [
-        seconds_per_call(lambda: venvs[1].step(actions)) / seconds_per_call(lambda: venvs[2].step(actions))
-        for _ in range(WINDOWS)
-    ]
-    speedup = statistics.median(speedups)
-    assert speedup >= MIN_TWO_THREAD_SPEEDUP, f"2 threads / 1 thread {speedup:.2f} (windows {speedups})"
-
-
-def test_more_threads_than_cores_is_not_slower_than_one_thread() -> None:
-    # Waiting threads yield between bursts of spinning; pure spinning made 4 threads on 2 cores 2x slower
-    # than one thread (8 threads: 4x). Measured with the yields: 1.7x faster than one thread.
-    threads = 2 * (os.cpu_count() or 1)
+def speedup_over_one_thread(threads: int) -> float:
+    """Median over ``WINDOWS`` alternating windows of (time per N = 8 batch step on one thread) / (on
+    ``threads``)."""
     actions = np.zeros((8, _core.ACTION_SIZE), np.float32)
     venvs = {}
     for t in (1, threads):
@@ -100,5 +84,17 @@ def test_more_threads_than_cores_is_not_slower_than_one_thread() -> None:
         / seconds_per_call(lambda: venvs[threads].step(actions))
         for _ in range(WINDOWS)
     ]
-    speedup = statistics.median(speedups)
-    assert speedup >= 0.9, f"{threads} threads / 1 thread {speedup:.2f} (windows {speedups})"
+    print(f"{threads} threads / 1 thread, windows: {speedups}")
+    return statistics.median(speedups)
+
+
+@pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs two cores")
+def test_two_threads_step_a_batch_of_8_faster_than_one() -> None:
+    speedup = speedup_over_one_thread(2)
+    assert speedup >= MIN_TWO_THREAD_SPEEDUP, f"2 threads / 1 thread {speedup:.2f}"
+
+
+def test_more_threads_than_cores_is_not_slower_than_one_thread() -> None:
+    threads = 2 * (os.cpu_count() or 1)
+    speedup = speedup_over_one_thread(threads)
+    assert speedup >= MIN_OVERSUBSCRIBED_SPEEDUP, f"{threads} threads / 1 thread {speedup:.2f}"

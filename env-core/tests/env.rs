@@ -769,6 +769,11 @@ fn out_of_range_actions_are_clipped() {
 fn batch_matches_singles(n: usize, threads: usize) {
     let mut config = EnvConfig::for_task(TaskVariant::Assembly);
     config.max_episode_steps = 17; // exercise reset_one
+    config_batch_matches_singles(config, n, threads);
+}
+
+/// [`batch_matches_singles`] for any configuration.
+fn config_batch_matches_singles(config: EnvConfig, n: usize, threads: usize) {
     let mut batch = BatchEnv::new(config.clone(), n, threads).unwrap();
     let mut singles: Vec<Env> = (0..n).map(|_| Env::new(config.clone()).unwrap()).collect();
     let seed = 100;
@@ -834,6 +839,23 @@ fn batch_matches_singles(n: usize, threads: usize) {
             "N={n} threads={threads}: final state {i}"
         );
     }
+}
+
+/// The envs of a batch share one scene model; a model-mismatch episode writes its own copy (armature
+/// and PID gains drawn per episode), so every env still equals a single env of its seed.
+#[test]
+fn batch_env_with_model_mismatch_equals_single_envs() {
+    let json = r#"{"max_episode_steps": 17, "perturbation": {"armature_spread": 0.3, "pid_gain_spread": 0.2}}"#;
+    let config = EnvConfig::from_overrides(TaskVariant::Assembly, json).unwrap();
+    for threads in [1, 2] {
+        config_batch_matches_singles(config.clone(), 3, threads);
+    }
+    // The envs do run on different plants: each its own armature, none the nominal one.
+    let mut batch = BatchEnv::new(config.clone(), 3, 1).unwrap();
+    batch.reset_all(5).unwrap();
+    let armature = |i: usize| batch.env(i).world().model.step_params.armature;
+    assert!(armature(0) != armature(1) && armature(1) != armature(2));
+    assert!((0..3).all(|i| armature(i) != config.armature));
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! The scene's model: everything that never changes within an episode (MuJoCo's `mjModel`), built
-//! once by [`crate::env::Env::new`] from the configuration.
+//! once by [`crate::env::Env::new`] from the configuration and shared by the env's clones (the envs of
+//! a batch: one copy in cache instead of N) until a model-mismatch episode writes its own.
 
 use crate::collision::CollisionModel;
 use crate::control::CascadePidGains;

@@ -2,6 +2,8 @@
 //! worker → arm bases → grippers → grasps → tube → arms (control torque, grasp reaction, dynamics) →
 //! kinematics → clocks. Contacts are checked once per environment step ([`contact_check`]).
 
+use std::sync::Arc;
+
 use nalgebra::{Point3, Vector3};
 
 use crate::collision::{min_distance, PairFilter};
@@ -32,8 +34,10 @@ pub const GRIPPER_RELEASE: f64 = 0.5;
 /// ([`SceneData`]). Not serialised: the data is recomputed from the [`SimState`].
 #[derive(Debug, Clone)]
 pub struct World {
-    /// The constant models.
-    pub model: SceneModel,
+    /// The constant models, shared by the clones of an env (the envs of a batch): read every physics
+    /// step, so N envs touch one copy instead of N. A mismatch perturbation's episode writes its own
+    /// copy (`Arc::make_mut`).
+    pub model: Arc<SceneModel>,
     /// Scratch and per-step outputs.
     pub data: SceneData,
 }
@@ -42,7 +46,10 @@ impl World {
     /// The world of `model`, with fresh data.
     pub(crate) fn new(model: SceneModel) -> Self {
         let data = SceneData::new(&model);
-        Self { model, data }
+        Self {
+            model: Arc::new(model),
+            data,
+        }
     }
 
     /// The moving-base description of arm `arm` (base coordinates) from the worker's torso motion.

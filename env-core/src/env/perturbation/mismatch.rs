@@ -40,7 +40,7 @@ pub(crate) fn apply_to_model(world: &mut World, config: &EnvConfig, state: &SimS
         Some(ps) => (ps.mismatch.armature_factor, ps.mismatch.pid_gain_factor),
         None => ([1.0; NQ], [1.0; NQ]),
     };
-    let model = &mut world.model;
+    let model = std::sync::Arc::make_mut(&mut world.model);
     for j in 0..NQ {
         model.step_params.armature[j] = config.armature[j] * armature[j];
     }

@@ -670,23 +670,18 @@ fn per_step_functions_do_not_allocate() {
 #[test]
 fn per_step_frames_need_only_their_bodies_and_the_geom_pass_completes_the_rest() {
     let model = AvatarModel::default();
-    // The chains from the root to the hands, the torso and the mount bodies.
-    let mut kept = Vec::new();
-    let leaves = [model.hands[0], model.hands[1], model.torso];
-    for leaf in leaves
-        .into_iter()
-        .chain(model.mounts.iter().map(|m| m.body))
-    {
-        let mut body = Some(leaf);
-        while let Some(b) = body {
-            kept.push(b);
-            body = model.bodies[b].parent;
-        }
-    }
-    let skipped: Vec<usize> = (0..model.bodies.len())
-        .filter(|b| !kept.contains(b))
-        .collect();
-    assert_eq!(skipped.len(), 7, "head, waist, pelvis and the legs");
+    // The bodies off the chains to the hands, the torso and the mounts (docs/avatar.md's tree).
+    let skipped: Vec<usize> = [
+        "head",
+        "waist_lower",
+        "pelvis",
+        "thigh_right",
+        "shin_right",
+        "thigh_left",
+        "shin_left",
+    ]
+    .map(|name| model.body_index(name).unwrap())
+    .to_vec();
     let garbage = nalgebra::Isometry3::translation(f64::NAN, 0.0, 0.0);
     for from in KEYFRAMES {
         for to in KEYFRAMES {

@@ -320,8 +320,6 @@ class SrlVectorEnv(VectorEnv):
         self.observation_docs: dict[str, str] = self.driver.core.observation_docs
         self.config = cfg
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
-        self._any_autoreset = False
-        self._next_step = mode == AutoresetMode.NEXT_STEP
 
     def srl_spec(self) -> list[tuple[str, str]]:
         """(task, config overrides JSON) per sub-env, for :class:`srl_gym.ExpertPolicy`."""
@@ -336,13 +334,13 @@ class SrlVectorEnv(VectorEnv):
         if seed is not None and isinstance(seed, int | np.integer):
             self._np_random, self._np_random_seed = seeding.np_random(int(seed))
         self._autoreset[:] = False
-        self._any_autoreset = False
         return obs, self.driver.vector_infos()
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         core = self.driver.core
-        # `_any_autoreset` is `_autoreset.any()`, asked of the core (a NumPy reduction costs ~0.6 µs).
-        if self._any_autoreset:
+        # `core.any_done()`: whether an env ended last step and waits for its reset, without a NumPy
+        # reduction over `_autoreset` (~0.6 µs a call).
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP and core.any_done():
             # Envs whose episode ended last step are reset now, their actions ignored.
             actions = self.driver.check_actions(actions)
             resetting = self._autoreset.copy()
@@ -356,7 +354,7 @@ class SrlVectorEnv(VectorEnv):
         # The resetting envs' rows hold their reset infos, as Gymnasium's SyncVectorEnv reports them.
         infos = self.driver.vector_infos()
         done = terminated | truncated
-        if not self._next_step and done.any():
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
             final_obs = np.full(self.num_envs, None, dtype=object)
             for i in np.flatnonzero(done):
                 final_obs[i] = obs[i].copy()
@@ -368,9 +366,8 @@ class SrlVectorEnv(VectorEnv):
             infos = self.driver.vector_infos()
             infos["final_obs"], infos["_final_obs"] = final_obs, done.copy()
             infos["final_info"], infos["_final_info"] = final_info, done.copy()
-        if self._next_step:
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             self._autoreset = done  # a new array, not a buffer of the core
-            self._any_autoreset = core.any_done()
         if self.copy:
             return obs.copy(), rewards.copy(), terminated.copy(), truncated.copy(), infos
         return obs, rewards, terminated, truncated, infos
@@ -392,7 +389,6 @@ class SrlVectorEnv(VectorEnv):
         """Restores env ``i`` from :meth:`get_state` JSON."""
         self.driver.core.set_state(i, state)
         self._autoreset[i] = False
-        self._any_autoreset = bool(self._autoreset.any())
 
     def metrics(self, i: int) -> dict[str, Any] | None:
         """Env ``i``'s running measures."""

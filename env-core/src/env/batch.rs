@@ -1,8 +1,8 @@
 //! N environments of one configuration stepped in parallel on a dedicated worker pool (the vector
 //! env's core, docs/architecture.md).
 //!
-//! The batch owns its envs and, for `threads > 1`, a [`WorkerPool`] of `threads - 1` workers that spin
-//! briefly between calls instead of sleeping: a step splits the envs into `threads` contiguous chunks,
+//! The batch owns its envs and, for `threads > 1`, a [`WorkerPool`] of `threads - 1` workers that poll
+//! for the next call for a while instead of sleeping at once: a step splits the envs into `threads` contiguous chunks,
 //! and the calling thread and the workers each claim one (a worker that wakes late leaves its chunk to
 //! whichever thread is free first).
 //! `step` validates the whole batch first

@@ -17,9 +17,8 @@
 //! that with more threads than free cores the ones with work get the cores (pure spinning made 4
 //! threads on 2 cores half as fast as one; with the yields they are as fast as 2). A worker that has
 //! seen no new epoch for [`SPIN_BEFORE_PARK`] parks, after flagging itself asleep so that the caller
-//! unparks it. Panics in the job are caught on every thread
-//! and re-raised on the caller after all have finished. In a forked child process (where the workers
-//! do not exist) the caller runs the job alone.
+//! unparks it. Panics in the job are caught on every thread and re-raised on the caller after all have
+//! finished. In a forked child process (where the workers do not exist) the caller runs the job alone.
 
 use std::cell::UnsafeCell;
 use std::panic::{self, AssertUnwindSafe};

@@ -75,12 +75,13 @@ pub fn avatar_geom_poses(model: &AvatarModel, data: &mut AvatarData) {
     }
 }
 
-/// Most bodies [`physics_bodies`] tracks; a model with more has every body posed every step.
+/// Most bodies [`physics_bodies`] tells apart; in a model with more, every body is posed every step.
 const TRACKED_BODIES: usize = 64;
 
-/// Bit `b` set for each body whose pose the physics reads every step: the hands, the torso, the mount
-/// bodies and their ancestors (a parent precedes its children, so a chain is closed under parents).
-/// Every bit set for a model with more than [`TRACKED_BODIES`] bodies.
+/// `needed[b]`: body `b`'s pose is read by the physics every step (the hands, the torso, the mount
+/// bodies and their ancestors); all `true` for a model of more than [`TRACKED_BODIES`] bodies. Derived
+/// on each call, not stored: the model's fields are public and may be changed in code, and the walk
+/// costs tens of ns.
 fn physics_bodies(model: &AvatarModel) -> [bool; TRACKED_BODIES] {
     if model.bodies.len() > TRACKED_BODIES {
         return [true; TRACKED_BODIES];
@@ -98,24 +99,23 @@ fn physics_bodies(model: &AvatarModel) -> [bool; TRACKED_BODIES] {
     needed
 }
 
-/// Poses, root to leaves, of the bodies `b` with `needed[b] == wanted` (all of them where the model has
-/// more than [`TRACKED_BODIES`] bodies and `wanted`; none then otherwise); their parents must be posed
-/// already or be posed by this call. Joints are grouped by body in increasing body order.
+/// Poses, root to leaves, of the bodies `b` with `needed[b] == wanted` (a body past
+/// [`TRACKED_BODIES`] counts as needed, as all are then); their parents must be posed already or be
+/// posed by this call.
+/// Joints are grouped by body in increasing body order.
 fn body_poses(
     model: &AvatarModel,
     data: &mut AvatarData,
     needed: &[bool; TRACKED_BODIES],
     wanted: bool,
 ) {
-    let tracked = model.bodies.len() <= TRACKED_BODIES;
     let mut next_joint = 0;
     for (b, body) in model.bodies.iter().enumerate() {
         let first_joint = next_joint;
         while next_joint < model.joints.len() && model.joints[next_joint].body == b {
             next_joint += 1;
         }
-        let posed_here = if tracked { needed[b] == wanted } else { wanted };
-        if !posed_here {
+        if needed.get(b).copied().unwrap_or(true) != wanted {
             continue;
         }
         let world_from_parent = body

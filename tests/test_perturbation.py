@@ -51,6 +51,7 @@ def test_fields_over_a_preset() -> None:
         ({"sensor_noise": 1.0}, "encoder_angle_noise"),
         ({"action_latency_steps": -1}, "perturbation.action_latency_steps"),
         ({"preset": "harsh", "tube_impulse_force": -5.0}, "perturbation.tube_impulse_force"),
+        ({"tube_length_spread": 0.3}, r"perturbation.tube_length_spread.*\[0, 0.2\]"),
         (3, "perturbation"),
     ],
 )

@@ -515,6 +515,11 @@ const ARM_RADII: [f64; ARM_LINKS] = [0.055, 0.055, 0.05, 0.05, 0.045, 0.045, 0.0
 const ARM_LENGTHS: [f64; ARM_LINKS] = [0.12, 0.2, 0.2, 0.2, 0.2, 0.1, 0.1, 0.12];
 
 fn build_scene() -> Scene {
+    build_scene_with_tube(1.25)
+}
+
+/// The fixture with a tube of core half-length `tube_half_length` (m).
+fn build_scene_with_tube(tube_half_length: f64) -> Scene {
     let mut geoms = Vec::new();
     let mut nominal = Vec::new();
     let mut arms: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
@@ -613,7 +618,11 @@ fn build_scene() -> Scene {
         ));
     }
     let tube = geoms.len();
-    geoms.push(GeomDesc::new("tube", Group::Tube, cap(1.25, 0.02)));
+    geoms.push(GeomDesc::new(
+        "tube",
+        Group::Tube,
+        cap(tube_half_length, 0.02),
+    ));
     nominal.push(pose_along(v(0.0, -0.3, 1.2), Vector3::x()));
     geoms.push(GeomDesc::new("floor", Group::Floor, Shape::HalfSpace));
     nominal.push(Isometry3::identity());
@@ -1100,4 +1109,124 @@ fn frame_offsets_compose() {
     let r = min_distance(&model, &mut data, &PairFilter::ALL).unwrap();
     assert!((r.distance - 0.55).abs() < 1e-12, "{}", r.distance);
     assert!((r.point_b.z).abs() < 1e-12 && (r.point_a.z - 0.55).abs() < 1e-12);
+}
+
+/// A model of a tube (capsule along x) among spheres placed about its ends, the tube `half_length`.
+fn tube_among_spheres(half_length: f64, spheres: &[(Vector3<f64>, f64)]) -> CollisionModel {
+    let mut geoms = vec![GeomDesc::new(
+        "tube",
+        Group::Tube,
+        Shape::Capsule {
+            half_length,
+            radius: 0.02,
+        },
+    )];
+    for (k, &(_, radius)) in spheres.iter().enumerate() {
+        geoms.push(GeomDesc::new(
+            format!("sphere_{k}"),
+            Group::Avatar,
+            Shape::Sphere { radius },
+        ));
+    }
+    CollisionModel::with_rules(geoms, &[(Group::Tube, Group::Avatar)], &[]).unwrap()
+}
+
+/// A geom's shape replaced on a model in use (a tube of another length): queries on the data that
+/// cached distances before the change equal brute force and a model built with the new shape from
+/// the start, although those cached distances would prune the pairs that a longer tube now reaches.
+#[test]
+fn a_replaced_shape_is_queried_like_a_model_built_with_it() {
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let mut winner_changed = 0;
+    for round in 0..300 {
+        let half_length = rng.random_range(0.8..1.2);
+        // Spheres about both ends, some beyond them.
+        let spheres: Vec<(Vector3<f64>, f64)> = (0..8)
+            .map(|k| {
+                let end = if k % 2 == 0 { 1.0 } else { -1.0 };
+                let at = Vector3::new(
+                    end * rng.random_range(0.6..1.6),
+                    rng.random_range(-0.3..0.3),
+                    rng.random_range(-0.3..0.3),
+                );
+                (at, rng.random_range(0.02..0.1))
+            })
+            .collect();
+        let mut model = tube_among_spheres(half_length, &spheres);
+        let mut data = CollisionData::new(&model);
+        let tilt = UnitQuaternion::from_scaled_axis(rand_unit(&mut rng) * 0.2);
+        let tube_pose = pose_along(rand_unit(&mut rng) * 0.05, tilt * Vector3::x());
+        data.set_world_from_frame(&model, 0, &tube_pose).unwrap();
+        for (k, (at, _)) in spheres.iter().enumerate() {
+            data.set_world_from_frame(&model, k + 1, &Isometry3::from(Translation3::from(*at)))
+                .unwrap();
+        }
+        let filter = PairFilter::ALL;
+        let before = min_distance(&model, &mut data, &filter).unwrap();
+        let new_half_length = half_length * rng.random_range(0.7..1.4);
+        let shape = Shape::Capsule {
+            half_length: new_half_length,
+            radius: 0.02,
+        };
+        model.set_shape(0, shape).unwrap();
+        data.shape_changed(&model, 0).unwrap();
+        let twin = tube_among_spheres(new_half_length, &spheres);
+        assert_eq!(twin.geoms(), model.geoms());
+        assert_eq!(
+            (0..twin.n_geoms())
+                .map(|g| twin.geom_bound_radius(g))
+                .collect::<Vec<_>>(),
+            (0..model.n_geoms())
+                .map(|g| model.geom_bound_radius(g))
+                .collect::<Vec<_>>()
+        );
+        let mut twin_data = CollisionData::new(&twin);
+        for g in 0..twin.n_geoms() {
+            twin_data
+                .set_world_from_geom(&twin, g, data.world_from_geom(g))
+                .unwrap();
+        }
+        let after = min_distance(&model, &mut data, &filter).unwrap();
+        let fresh = min_distance(&twin, &mut twin_data, &filter).unwrap();
+        let exhaustive = min_distance_exhaustive(&model, &data, &filter).unwrap();
+        assert_eq!(after.distance, fresh.distance, "round {round}");
+        assert_eq!(after.distance, exhaustive.distance, "round {round}");
+        let within = |d: &mut CollisionData, m: &CollisionModel| {
+            any_within(m, d, fresh.distance + 0.01, &filter).is_some()
+        };
+        assert!(within(&mut data, &model), "round {round}");
+        winner_changed += ((before.geom_a, before.geom_b) != (after.geom_a, after.geom_b)) as usize;
+    }
+    assert!(
+        winner_changed > 30,
+        "the new lengths should hand the minimum to other pairs ({winner_changed})"
+    );
+}
+
+#[test]
+fn a_shape_change_that_would_change_the_pairs_is_refused() {
+    let mut scene = build_scene();
+    let floor = scene.model.geom_index("floor").unwrap();
+    let before = scene.model.geoms().to_vec();
+    let ball = Shape::Sphere { radius: 0.1 };
+    let err = scene.model.set_shape(floor, ball).unwrap_err();
+    assert!(err.to_string().contains("half-space"), "{err}");
+    let err = scene
+        .model
+        .set_shape(scene.tube, Shape::HalfSpace)
+        .unwrap_err();
+    assert!(err.to_string().contains("bounded"), "{err}");
+    let bad = Shape::Capsule {
+        half_length: -1.0,
+        radius: 0.02,
+    };
+    assert!(scene.model.set_shape(scene.tube, bad).is_err());
+    let n = scene.model.n_geoms();
+    let err = scene.model.set_shape(n, ball).unwrap_err();
+    assert!(err.to_string().contains(&format!("0..{n}")), "{err}");
+    assert_eq!(
+        scene.model.geoms(),
+        &before[..],
+        "a refused change changes nothing"
+    );
 }

@@ -845,7 +845,7 @@ fn config_batch_matches_singles(config: EnvConfig, n: usize, threads: usize) {
 /// and PID gains drawn per episode), so every env still equals a single env of its seed.
 #[test]
 fn batch_env_with_model_mismatch_equals_single_envs() {
-    let json = r#"{"max_episode_steps": 17, "perturbation": {"armature_spread": 0.3, "pid_gain_spread": 0.2}}"#;
+    let json = r#"{"max_episode_steps": 17, "perturbation": {"armature_spread": 0.3, "pid_gain_spread": 0.2, "tube_length_spread": 0.2}}"#;
     let config = EnvConfig::from_overrides(TaskVariant::Assembly, json).unwrap();
     for threads in [1, 2] {
         config_batch_matches_singles(config.clone(), 3, threads);

@@ -274,6 +274,7 @@ fn model_mismatch_is_drawn_in_range_and_changes_the_plant() {
         r#"{"armature_spread": 0.3}"#,
         r#"{"pid_gain_spread": 0.3}"#,
         r#"{"tube_mass_spread": 0.3}"#,
+        r#"{"tube_length_spread": 0.2}"#,
     ] {
         let (mut clean, mut off) = (trace("\"none\""), trace(field));
         clean.reset(9, ResetOptions::default()).unwrap();
@@ -289,6 +290,10 @@ fn a_restored_perturbed_episode_continues_identically() {
     for (task, preset) in [
         (TaskVariant::Trace, "\"harsh\""),
         (TaskVariant::Secure, "\"mild\""),
+        (
+            TaskVariant::Assembly,
+            r#"{"preset": "mild", "tube_length_spread": 0.2}"#,
+        ),
     ] {
         let mut env = env_with(task, preset);
         env.reset(21, ResetOptions::default()).unwrap();
@@ -309,6 +314,9 @@ fn a_restored_perturbed_episode_continues_identically() {
         other.reset(99, ResetOptions::default()).unwrap();
         other.set_state(&saved).unwrap();
         assert_eq!(other.observation(), &obs_then[..]);
+        let tube_shape =
+            |e: &Env| e.world().model.collision.geoms()[e.world().model.geoms.tube].shape;
+        assert_eq!(tube_shape(&other), tube_shape(&env), "{preset}");
         let mut second = Vec::new();
         for a in actions.iter().take(first.len()) {
             other.step(a).unwrap();
@@ -397,4 +405,151 @@ fn fields_sit_over_the_preset() {
     assert_eq!(config.perturbation, expected);
     let harsh = EnvConfig::from_overrides(TaskVariant::Trace, r#"{"perturbation": "harsh"}"#);
     assert_eq!(harsh.unwrap().perturbation, Perturbation::HARSH);
+}
+
+/// Median over steps 200–500 of the expert's episode of the holders' total vertical force on the tube
+/// (the tube's weight, while it is carried).
+fn carried_weight(env: &mut Env) -> f64 {
+    let mut expert = Expert::new(env.config(), ExpertOptions::default()).unwrap();
+    let mut action = ZERO;
+    let mut support = Vec::new();
+    for step in 0..500 {
+        expert.act(env.observation(), &mut action);
+        let r = env.step(&action).unwrap();
+        assert!(
+            !(r.terminated || r.truncated),
+            "the episode ran to step 500"
+        );
+        if step >= 200 {
+            support.push(r.info.grasp_forces.iter().map(|f| f[2]).sum::<f64>());
+        }
+    }
+    support.sort_by(f64::total_cmp);
+    support[support.len() / 2]
+}
+
+#[test]
+fn a_tube_length_mismatch_scales_the_tube_its_weight_and_its_picture() {
+    for p in [Perturbation::NONE, Perturbation::MILD, Perturbation::HARSH] {
+        assert_eq!(p.tube_length_spread, 0.0, "off in every preset");
+    }
+    let spread = 0.2;
+    let mut env = trace(&format!(r#"{{"tube_length_spread": {spread}}}"#));
+    let mut clean = trace("\"none\"");
+    let nominal = env.config().tube;
+    let g = 9.81;
+    let mut factors = Vec::new();
+    for seed in [3, 4, 5] {
+        env.reset(seed, ResetOptions::default()).unwrap();
+        let f = state(&env)
+            .perturbation
+            .unwrap()
+            .mismatch
+            .tube_length_factor;
+        assert!((f - 1.0).abs() <= spread && f != 1.0, "seed {seed}: {f}");
+        factors.push(f);
+        // The collision model holds the episode's tube.
+        let world = env.world();
+        let shape = world.model.collision.geoms()[world.model.geoms.tube].shape;
+        let env_core::collision::Shape::Capsule {
+            half_length,
+            radius,
+        } = shape
+        else {
+            panic!("the tube is a capsule");
+        };
+        assert!((half_length - 0.5 * nominal.length * f).abs() < 1e-12);
+        assert_eq!(radius, nominal.radius);
+        // The picture shows it.
+        let mut scene = env_core::render::Scene::new();
+        env_core::env::draw::draw_scene(
+            env.world(),
+            env.state().unwrap(),
+            env.config(),
+            &mut scene,
+        );
+        let drawn: Vec<f64> = scene
+            .items()
+            .iter()
+            .filter_map(|item| match item.shape {
+                env_core::render::Shape::Cylinder { a, b, radius } if radius == nominal.radius => {
+                    Some((b - a).norm())
+                }
+                _ => None,
+            })
+            .collect();
+        assert_eq!(drawn.len(), 1);
+        assert!((drawn[0] - nominal.length * f).abs() < 1e-9, "{drawn:?}");
+        // The carried weight follows the length (same cross-section), the clean tube's the nominal.
+        let weight = carried_weight(&mut env);
+        let expected = nominal.mass * f * g;
+        assert!(
+            (weight / expected - 1.0).abs() < 0.01,
+            "seed {seed}: carried {weight:.3} N, expected {expected:.3} N"
+        );
+        clean.reset(seed, ResetOptions::default()).unwrap();
+        let clean_weight = carried_weight(&mut clean);
+        assert!((clean_weight / (nominal.mass * g) - 1.0).abs() < 0.01);
+    }
+    // The same seed draws the same tube again.
+    env.reset(3, ResetOptions::default()).unwrap();
+    assert_eq!(
+        state(&env)
+            .perturbation
+            .unwrap()
+            .mismatch
+            .tube_length_factor,
+        factors[0]
+    );
+    // A snapshot written before the field existed (none) restores with the nominal length.
+    let mut mild = trace("\"mild\"");
+    mild.reset(8, ResetOptions::default()).unwrap();
+    run_expert(&mut mild, 20);
+    let mut json: serde_json::Value = serde_json::from_str(&mild.get_state().unwrap()).unwrap();
+    assert!(
+        remove_key(&mut json, "tube_length_factor"),
+        "the snapshot names the field"
+    );
+    let mut restored = trace("\"mild\"");
+    restored.reset(1, ResetOptions::default()).unwrap();
+    restored.set_state(&json.to_string()).unwrap();
+    assert_eq!(
+        state(&restored)
+            .perturbation
+            .unwrap()
+            .mismatch
+            .tube_length_factor,
+        1.0
+    );
+    assert_eq!(run_expert(&mut restored, 20), run_expert(&mut mild, 20));
+    let bad = EnvConfig::from_overrides(
+        TaskVariant::Trace,
+        r#"{"perturbation": {"tube_length_spread": 0.25}}"#,
+    )
+    .unwrap_err();
+    assert!(
+        bad.to_string().contains("perturbation.tube_length_spread")
+            && bad.to_string().contains("[0, 0.2]"),
+        "{bad}"
+    );
+}
+
+/// Removes every `key` from a JSON tree; whether there was one.
+fn remove_key(v: &mut serde_json::Value, key: &str) -> bool {
+    let mut found = false;
+    match v {
+        serde_json::Value::Object(map) => {
+            found = map.remove(key).is_some();
+            for child in map.values_mut() {
+                found |= remove_key(child, key);
+            }
+        }
+        serde_json::Value::Array(items) => {
+            for child in items {
+                found |= remove_key(child, key);
+            }
+        }
+        _ => {}
+    }
+    found
 }

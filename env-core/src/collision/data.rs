@@ -146,6 +146,26 @@ impl CollisionData {
         Ok(())
     }
 
+    /// Takes up a new shape of geom `geom` ([`CollisionModel::set_shape`]): its world primitive is
+    /// rebuilt at its current pose, and the distance bounds cached for its pairs are dropped (a longer
+    /// shape can come nearer without moving).
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] if `geom` is out of range.
+    pub fn shape_changed(&mut self, model: &CollisionModel, geom: usize) -> Result<()> {
+        if geom >= model.n_geoms() {
+            return Err(bad_geom(geom, model));
+        }
+        let pose = self.world_from_geom[geom];
+        self.geom_world[geom] = WorldGeom::new(&model.geoms()[geom].shape, &pose);
+        for (p, pair) in model.pairs().iter().enumerate() {
+            if pair.geom_a == geom || pair.geom_b == geom {
+                self.pair_key[p] = f64::NEG_INFINITY;
+            }
+        }
+        Ok(())
+    }
+
     /// Pose of geom `geom` in the world.
     pub fn world_from_geom(&self, geom: usize) -> &Isometry3<f64> {
         &self.world_from_geom[geom]

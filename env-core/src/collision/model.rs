@@ -168,6 +168,50 @@ impl CollisionModel {
         })
     }
 
+    /// Replaces the shape of geom `geom` (e.g. a tube of another length), with its bounding radius
+    /// and its pairs' bounds. Every [`CollisionData`](super::CollisionData) of this model must then
+    /// call [`shape_changed`](super::CollisionData::shape_changed) for `geom` before its next query.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] if `geom` is out of range or the change would turn a bounded shape into
+    /// a half-space or back (that changes which pairs exist); [`Error::InvalidModel`] for a bad shape.
+    /// Nothing changes then.
+    pub fn set_shape(&mut self, geom: usize, shape: Shape) -> Result<()> {
+        let n = self.geoms.len();
+        if geom >= n {
+            return Err(Error::InvalidOption {
+                name: "geom".into(),
+                value: geom.to_string(),
+                allowed: format!("geom indices in 0..{n}"),
+            });
+        }
+        shape.validate(&format!("geoms[{geom}].shape"))?;
+        let was_plane = self.geoms[geom].shape == Shape::HalfSpace;
+        if was_plane != (shape == Shape::HalfSpace) {
+            return Err(Error::InvalidOption {
+                name: format!("geoms[{geom}].shape"),
+                value: format!("{shape:?}"),
+                allowed: if was_plane {
+                    "a half-space (the geom is one)".into()
+                } else {
+                    "a bounded shape (the geom is one)".into()
+                },
+            });
+        }
+        self.geom_bound_radius[geom] = shape.bounding_radius();
+        self.geom_parry[geom] = ParryShape::new(&shape);
+        self.geoms[geom].shape = shape;
+        let radius = &self.geom_bound_radius;
+        for pair in self
+            .pairs
+            .iter_mut()
+            .filter(|p| p.geom_a == geom || p.geom_b == geom)
+        {
+            pair.bound_sum = radius[pair.geom_a] + radius[pair.geom_b];
+        }
+        Ok(())
+    }
+
     /// The geoms, in construction order.
     pub fn geoms(&self) -> &[GeomDesc] {
         &self.geoms

@@ -9,6 +9,7 @@ use crate::scene::avatar::{GeomRole, GeomShape};
 use crate::scene::collision_world::{finger_width, FINGER_RADIUS, FINGER_Z};
 use crate::scene::grasp::Holder;
 
+use super::perturbation::mismatch::episode_tube;
 use super::state::SimState;
 use super::world::World;
 use super::{sub_goals, EnvConfig};
@@ -82,7 +83,8 @@ pub fn draw_scene(world: &World, state: &SimState, config: &EnvConfig, scene: &m
         }
     }
     // The tube.
-    let half = 0.5 * config.tube.length;
+    // As long as the episode's tube is (a length mismatch makes it differ from the nominal one).
+    let half = 0.5 * episode_tube(config, state).length;
     scene.cylinder(
         state.tube.axis_point(-half),
         state.tube.axis_point(half),

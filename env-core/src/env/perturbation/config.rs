@@ -11,6 +11,9 @@ use crate::error::{Error, Result};
 pub const MAX_LATENCY_STEPS: usize = 10;
 /// Longest control-loop delay inside the physics steps (physics steps).
 pub const MAX_CONTROL_DELAY: usize = 20;
+/// Largest tube-length spread: the shortest tube (2.0 m of the nominal 2.5 m) still carries the
+/// secondary gripper's grasp point (0.94 m from the centre) and the worker's hands.
+pub const MAX_TUBE_LENGTH_SPREAD: f64 = 0.2;
 
 /// Sensor noise, delays, external disturbances and model mismatch, each drawn from the episode's seed
 /// on its own random stream. All zero (the default, preset `"none"`) leaves the episode bit-identical
@@ -50,6 +53,10 @@ pub struct Perturbation {
     pub hand_jerk_duration: f64,
     /// Model mismatch: the tube's mass is scaled by a factor drawn from `[1 − s, 1 + s]`.
     pub tube_mass_spread: f64,
+    /// Model mismatch: the tube's length is scaled by a factor drawn from `[1 − s, 1 + s]`, its
+    /// mass with it (same cross-section and material); the expert plans with the nominal length.
+    /// Off in every preset.
+    pub tube_length_spread: f64,
     /// Model mismatch: an unmodelled payload on each gripper, drawn from `[0, max]` (kg), a weight at
     /// the tool centre point.
     pub gripper_payload: f64,
@@ -89,6 +96,7 @@ impl Perturbation {
         hand_jerk_amplitude: 0.0,
         hand_jerk_duration: 0.0,
         tube_mass_spread: 0.0,
+        tube_length_spread: 0.0,
         gripper_payload: 0.0,
         joint_friction: 0.0,
         armature_spread: 0.0,
@@ -113,6 +121,7 @@ impl Perturbation {
         hand_jerk_amplitude: 0.05,
         hand_jerk_duration: 0.3,
         tube_mass_spread: 0.05,
+        tube_length_spread: 0.0,
         gripper_payload: 0.1,
         joint_friction: 0.3,
         armature_spread: 0.1,
@@ -137,6 +146,7 @@ impl Perturbation {
         hand_jerk_amplitude: 0.15,
         hand_jerk_duration: 0.2,
         tube_mass_spread: 0.2,
+        tube_length_spread: 0.0,
         gripper_payload: 0.5,
         joint_friction: 1.5,
         armature_spread: 0.3,
@@ -178,6 +188,7 @@ impl Perturbation {
     /// Whether the plant differs from the nominal model.
     pub fn has_mismatch(&self) -> bool {
         self.tube_mass_spread > 0.0
+            || self.tube_length_spread > 0.0
             || self.gripper_payload > 0.0
             || self.joint_friction > 0.0
             || self.armature_spread > 0.0
@@ -189,7 +200,7 @@ impl Perturbation {
     /// # Errors
     /// [`Error::InvalidOption`].
     pub fn validate(&self) -> Result<()> {
-        let reals: [(&str, f64, f64, &str); 16] = [
+        let reals: [(&str, f64, f64, &str); 17] = [
             ("encoder_angle_noise", self.encoder_angle_noise, 0.05, "rad"),
             (
                 "encoder_velocity_noise",
@@ -215,6 +226,12 @@ impl Perturbation {
                 "tube_mass_spread",
                 self.tube_mass_spread,
                 0.5,
+                "(a fraction)",
+            ),
+            (
+                "tube_length_spread",
+                self.tube_length_spread,
+                MAX_TUBE_LENGTH_SPREAD,
                 "(a fraction)",
             ),
             ("gripper_payload", self.gripper_payload, 5.0, "kg"),

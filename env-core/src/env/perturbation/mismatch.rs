@@ -1,37 +1,50 @@
 //! Model mismatch: the plant of one episode differs from the nominal model that the configuration
-//! (and so the expert) describes. The tube's mass is scaled (in the physics' copy of the
-//! configuration); each gripper carries an unmodelled payload (a weight at its tool centre point);
+//! (and so the expert) describes. The tube's mass and length are scaled (in the physics' copy of the
+//! configuration, the length also in the world's collision model; a longer tube of the same
+//! cross-section weighs more, so its mass follows its length); each gripper carries an unmodelled payload (a weight at its tool centre point);
 //! each joint has Coulomb friction (smoothed over ±[`FRICTION_SMOOTHING`]); the joints' armature and
 //! the joint controllers' gains are scaled per joint (in the world's model, from the nominal values
 //! each reset, so no episode inherits another's).
 
 use nalgebra::Vector3;
 
+use crate::collision::Shape;
 use crate::control::CascadePidGains;
 use crate::env::config::EnvConfig;
 use crate::env::state::SimState;
 use crate::env::world::World;
 use crate::model::NQ;
 use crate::scene::avatar::GRAVITY;
+use crate::scene::tube::TubeModel;
 
 /// Joint speed over which the Coulomb friction ramps up (tanh; rad/s): smooth enough that the
 /// explicit joint integration stays stable at the largest allowed friction.
 pub const FRICTION_SMOOTHING: f64 = 0.05;
 
-/// The configuration the physics runs on: `config` with the episode's tube mass; `None` when the
-/// episode has no tube-mass mismatch (the physics then runs on `config` itself).
+/// The episode's tube: `config`'s with the drawn length and mass factors (the length's factor
+/// scales the mass too).
+pub(crate) fn episode_tube(config: &EnvConfig, state: &SimState) -> TubeModel {
+    let mut tube = config.tube;
+    if let Some(ps) = &state.perturbation {
+        let m = &ps.mismatch;
+        tube.length *= m.tube_length_factor;
+        tube.mass *= m.tube_mass_factor * m.tube_length_factor;
+    }
+    tube
+}
+
+/// The configuration the physics runs on: `config` with the episode's tube; `None` when the
+/// episode's tube is the nominal one (the physics then runs on `config` itself).
 pub(crate) fn physics_config(config: &EnvConfig, state: &SimState) -> Option<EnvConfig> {
-    let ps = state.perturbation.as_ref()?;
-    let factor = ps.mismatch.tube_mass_factor;
-    (factor != 1.0).then(|| {
-        let mut physics = config.clone();
-        physics.tube.mass *= factor;
-        physics
+    let tube = episode_tube(config, state);
+    (tube != config.tube).then(|| EnvConfig {
+        tube,
+        ..config.clone()
     })
 }
 
-/// Writes the episode's armature and PID gains into the world's model, from the nominal ones of
-/// `config`. Without a mismatch in the configuration the model is left as built.
+/// Writes the episode's armature, PID gains and tube length into the world's model, from the
+/// nominal ones of `config`. Without a mismatch in the configuration the model is left as built.
 pub(crate) fn apply_to_model(world: &mut World, config: &EnvConfig, state: &SimState) {
     if !config.perturbation.has_mismatch() {
         return;
@@ -58,6 +71,22 @@ pub(crate) fn apply_to_model(world: &mut World, config: &EnvConfig, state: &SimS
         }
     }
     model.pid_gains = pid;
+    let tube = model.geoms.tube;
+    let shape = Shape::Capsule {
+        half_length: 0.5 * episode_tube(config, state).length,
+        radius: config.tube.radius,
+    };
+    if model.collision.geoms()[tube].shape != shape {
+        model
+            .collision
+            .set_shape(tube, shape)
+            .expect("a valid configuration's tube is a valid capsule");
+        world
+            .data
+            .collision
+            .shape_changed(&model.collision, tube)
+            .expect("the tube is a geom of the scene's collision model");
+    }
 }
 
 /// Adds the weight of gripper `arm`'s payload to the force its grasp puts on the tube as the arm

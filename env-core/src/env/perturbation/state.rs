@@ -32,6 +32,14 @@ pub struct Mismatch {
     pub armature_factor: [f64; NQ],
     /// Factor on each joint's PID gains (both arms).
     pub pid_gain_factor: [f64; NQ],
+    /// Factor on the tube's length (and with it its mass). Absent from snapshots written before it
+    /// existed, which had none: 1.
+    #[serde(default = "unit_factor")]
+    pub tube_length_factor: f64,
+}
+
+fn unit_factor() -> f64 {
+    1.0
 }
 
 /// A force pulse on the tube in progress.
@@ -130,6 +138,8 @@ impl PerturbationState {
         }
         let armature_factor = std::array::from_fn(|_| factor(&mut rng, p.armature_spread));
         let pid_gain_factor = std::array::from_fn(|_| factor(&mut rng, p.pid_gain_spread));
+        // Drawn last, so that the draws above stay those of a configuration without it.
+        let tube_length_factor = factor(&mut rng, p.tube_length_spread);
         Some(Self {
             rng,
             mismatch: Mismatch {
@@ -138,6 +148,7 @@ impl PerturbationState {
                 friction,
                 armature_factor,
                 pid_gain_factor,
+                tube_length_factor,
             },
             actions: vec![[0.0; ACTION_SIZE]; p.action_latency_steps + 1],
             actions_received: 0,

@@ -7,7 +7,7 @@
 //! - `sensing.rs`: encoder noise, and the tracked worker's noise, latency and dropped frames;
 //! - `timing.rs`: action latency and the control-loop delay;
 //! - `disturbance.rs`: force pulses on the tube and jerks of the worker's hands;
-//! - `mismatch.rs`: tube mass, gripper payloads, joint friction, armature and PID gains.
+//! - `mismatch.rs`: tube mass and length, gripper payloads, joint friction, armature and PID gains.
 //!
 //! They draw from their own random stream, seeded from the episode's seed, so the scene's draws are
 //! unchanged; with every field zero there is no perturbation state at all and the environment steps

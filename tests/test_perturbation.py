@@ -153,3 +153,39 @@ def test_a_perturbed_env_pickles_and_continues_identically() -> None:
     for _ in range(10):
         a, b = env.step(ZERO)[0], copy.step(ZERO)[0]
         assert a.tobytes() == b.tobytes()
+
+
+def test_robustness_field_sweep_over_a_preset(tmp_path) -> None:
+    assert robustness.field_values("tube_length_spread=0,0.1") == ("tube_length_spread", (0.0, 0.1))
+    assert robustness.field_point("mocap_latency_steps", 3.0, "mild") == {
+        "preset": "mild",
+        "mocap_latency_steps": 3,
+    }
+    for bad, named in [
+        ("tube_length=0.1", "allowed: encoder_angle_noise"),
+        ("tube_length_spread", "NAME=V1"),
+        ("tube_length_spread=a", "numbers"),
+        ("action_latency_steps=1.5", "whole numbers"),
+    ]:
+        with pytest.raises(ValueError, match=named):
+            robustness.field_values(bad)
+    with pytest.raises(ValueError, match="none"):
+        robustness.robustness(
+            "srl_gym/Reach-v0", "zero", families=(), fields=("mocap_dropout=0.1",), over="x"
+        )
+    result = robustness.robustness(
+        "srl_gym/Trace-v0",
+        "zero",
+        families=(),
+        presets=("none",),
+        episodes=1,
+        progress=False,
+        fields=("tube_length_spread=0,0.2",),
+        over="mild",
+    )
+    sweep = result["fields"]["tube_length_spread"]
+    assert sweep["over"] == "mild"
+    assert [r["value"] for r in sweep["rows"]] == [0.0, 0.2]
+    assert sweep["rows"][1]["perturbation"] == {"preset": "mild", "tube_length_spread": 0.2}
+    robustness.plot(result, tmp_path / "fields.png")
+    assert (tmp_path / "fields.png").stat().st_size > 1000

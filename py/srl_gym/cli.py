@@ -169,7 +169,18 @@ def build_parser() -> argparse.ArgumentParser:
     rb.add_argument("--env", required=True, help="env id, e.g. srl_gym/Trace-v0")
     rb.add_argument("--policy", default="expert", help="expert | random | zero | path to a saved SB3 model")
     rb.add_argument("--levels", default="0,1,2,4", help="multiples of the mild preset (default 0,1,2,4)")
-    rb.add_argument("--families", default=None, help="comma-separated subset of the families (default all)")
+    rb.add_argument(
+        "--families",
+        default=None,
+        help="comma-separated subset of the families (default all; none with --field unless given)",
+    )
+    rb.add_argument(
+        "--field",
+        action="append",
+        metavar="NAME=V1,V2,...",
+        help="also sweep one perturbation field over these values (repeat): tube_length_spread=0,0.1,0.2",
+    )
+    rb.add_argument("--over", default="none", help="preset the --field sweeps sit on (default none)")
     rb.add_argument("--episodes", type=int, default=100, help="episodes per point (default 100)")
     rb.add_argument("--seed", type=int, default=10_000, help="first episode seed (default 10000)")
     rb.add_argument("--out", default="results/robustness/sweep", help="path stem of the .json and .png")

@@ -3,7 +3,10 @@
 Each *family* of perturbation fields (encoders, the tracked worker, delays, disturbances, model
 mismatch) is switched on alone at ``level`` × its ``"mild"`` value (counts such as latencies are
 rounded), every other field zero; level 0 is the unperturbed env, level 1 the family's share of
-``"mild"``. The presets ``"none"``, ``"mild"`` and ``"harsh"`` are measured as well. For each point:
+``"mild"``. Single fields can be swept over explicit values as well (``--field NAME=V1,V2,...``, over
+a preset, ``--over``), which is how a field that is off in every preset, such as
+``tube_length_spread``, is measured. The presets ``"none"``, ``"mild"`` and ``"harsh"`` are measured
+as well. For each point:
 success rate, worst (largest over the episodes) and median y–z tracing error, and the failure counts
 by ``info["failure"]``. Writes JSON and a PNG (success rate and worst tracing error vs level).
 """
@@ -75,6 +78,29 @@ def family_fields(family: str, level: float) -> dict[str, Any]:
     return out
 
 
+def field_values(spec: str) -> tuple[str, tuple[float, ...]]:
+    """``"NAME=V1,V2,..."`` as ``(NAME, values)``; the name must be a perturbation field, the values
+    numbers (whole numbers for the counts)."""
+    name, sep, values = spec.partition("=")
+    known = preset("none")
+    if not sep or not values:
+        raise ValueError(f"a field sweep is NAME=V1,V2,..., got {spec!r}")
+    if name not in known:
+        raise ValueError(f"unknown perturbation field {name!r}; allowed: {', '.join(known)}")
+    try:
+        parsed = tuple(float(v) for v in values.split(","))
+    except ValueError:
+        raise ValueError(f"the values of {name} must be numbers, got {values!r}") from None
+    if name in COUNTS and any(v != int(v) for v in parsed):
+        raise ValueError(f"{name} is a count: whole numbers only, got {values!r}")
+    return name, parsed
+
+
+def field_point(name: str, value: float, over: str) -> dict[str, Any]:
+    """The perturbation of one field sweep point: preset ``over`` with ``name`` set to ``value``."""
+    return {"preset": over, name: int(value) if name in COUNTS else value}
+
+
 def _point(policy: str, env_id: str, episodes: int, seed: int, perturbation: Any) -> dict[str, Any]:
     s = evaluate.evaluate(policy, env_id, episodes, seed, perturbation=perturbation)["summary"]
     keep = ("success_rate", "max_tracking_error_yz_m", "median_max_tracking_error_yz_m", "failures")
@@ -96,11 +122,16 @@ def robustness(
     seed: int = 10_000,
     presets: tuple[str, ...] = ("none", "mild", "harsh"),
     progress: bool = True,
+    fields: tuple[str, ...] = (),
+    over: str = "none",
 ) -> dict[str, Any]:
-    """The sweep: ``{"presets": {name: point}, "families": {family: [point per level]}}``; every point
-    on the same seeds ``seed .. seed + episodes − 1``."""
+    """The sweep: ``{"presets": {name: point}, "families": {family: [point per level]}, "fields":
+    {field: {"over": preset, "rows": [point per value]}}}``; every point on the same seeds
+    ``seed .. seed + episodes − 1``. ``fields`` are ``"NAME=V1,V2,..."`` sweeps over preset ``over``."""
     for f in families:
         family_fields(f, 1.0)  # checks the names before any episode runs
+    sweeps = [field_values(spec) for spec in fields]
+    preset(over)  # an unknown preset raises here, before any episode runs
     out: dict[str, Any] = {"env": env_id, "policy": policy, "seed": seed, "levels": list(levels)}
     out["presets"] = {}
     for name in presets:
@@ -120,6 +151,15 @@ def robustness(
             if progress:
                 print(f"{family:>14} × {level:g}: {_line(point)}", flush=True)
         out["families"][family] = rows
+    out["fields"] = {}
+    for name, values in sweeps:
+        rows = []
+        for value in values:
+            point = _point(policy, env_id, episodes, seed, field_point(name, value, over))
+            rows.append(point | {"value": value})
+            if progress:
+                print(f"{name:>14} = {value:g} over {over}: {_line(point)}", flush=True)
+        out["fields"][name] = {"over": over, "rows": rows}
     return out
 
 
@@ -133,36 +173,45 @@ def _line(point: dict[str, Any]) -> str:
 
 def plot(result: dict[str, Any], path: str | Path) -> None:
     """Success rate, and the worst and median episode's largest tracing error, vs level, one colour per
-    family (Matplotlib, Agg)."""
+    family (Matplotlib, Agg); a second row of the same against the value of each swept field."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (ax_s, ax_e) = plt.subplots(1, 2, figsize=(10, 4))
-    for family, rows in result["families"].items():
-        levels = [r["level"] for r in rows]
-        ax_s.plot(levels, [100 * r["success_rate"] for r in rows], "o-", label=family)
-        for key, style in (("max_tracking_error_yz_m", "o-"), ("median_max_tracking_error_yz_m", "s--")):
-            mm = [1000 * r[key] if r[key] is not None else float("nan") for r in rows]
+    fields = result.get("fields", {})
+    groups = [("families", result["families"], "level (× the mild preset's value)", "level")]
+    for name, sweep in fields.items():
+        groups.append(("field", {name: sweep["rows"]}, f"{name} (over {sweep['over']!r})", "value"))
+    if not result["families"]:
+        groups = groups[1:]
+    fig, axes = plt.subplots(len(groups), 2, figsize=(10, 4 * len(groups)), squeeze=False)
+    traced = False
+    for (_, series, xlabel, xkey), (ax_s, ax_e) in zip(groups, axes, strict=True):
+        for label, rows in series.items():
+            x = [r[xkey] for r in rows]
+            ax_s.plot(x, [100 * r["success_rate"] for r in rows], "o-", label=label)
             color = ax_s.lines[-1].get_color()
-            ax_e.plot(levels, mm, style, color=color, label=family if style == "o-" else None)
-    ax_s.set(xlabel="level (× the mild preset's value)", ylabel="success rate (%)", ylim=(-5, 105))
-    ax_e.set(
-        xlabel="level (× the mild preset's value)",
-        ylabel="largest y–z tracing error (mm)",
-        title="worst (circles) and median (squares) episode",
-    )
-    traced = any(
-        r["max_tracking_error_yz_m"] is not None for rows in result["families"].values() for r in rows
-    )
-    if traced:
-        ax_e.axhline(20, color="grey", ls=":", lw=1)
-    else:
-        ax_e.text(0.5, 0.5, "no tracing stages in this task", ha="center", transform=ax_e.transAxes)
-    ax_s.legend(fontsize=8)
+            for key, style in (("max_tracking_error_yz_m", "o-"), ("median_max_tracking_error_yz_m", "s--")):
+                mm = [1000 * r[key] if r[key] is not None else float("nan") for r in rows]
+                traced |= any(r[key] is not None for r in rows)
+                ax_e.plot(x, mm, style, color=color, label=label if style == "o-" else None)
+        ax_s.set(xlabel=xlabel, ylabel="success rate (%)", ylim=(-5, 105))
+        ax_e.set(
+            xlabel=xlabel,
+            ylabel="largest y–z tracing error (mm)",
+            title="worst (circles) and median (squares) episode",
+        )
+        ax_s.legend(fontsize=8)
+    for _, ax_e in axes:
+        if traced:
+            ax_e.axhline(20, color="grey", ls=":", lw=1)
+        else:
+            ax_e.text(0.5, 0.5, "no tracing stages in this task", ha="center", transform=ax_e.transAxes)
+    points = [*result["presets"].values()] + [r for rows in result["families"].values() for r in rows]
+    points += [r for sweep in fields.values() for r in sweep["rows"]]
     title = f"{result['policy']} on {result['env']}"
-    fig.suptitle(title + f", {next(iter(result['presets'].values()))['episodes']} seeds per point")
+    fig.suptitle(title + (f", {points[0]['episodes']} seeds per point" if points else ""))
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -171,8 +220,20 @@ def plot(result: dict[str, Any], path: str | Path) -> None:
 def run(args: Any) -> int:
     """``srl-gym robustness``: the sweep, its table, JSON and plot."""
     levels = tuple(float(v) for v in args.levels.split(","))
-    families = tuple(args.families.split(",")) if args.families else tuple(FAMILIES)
-    result = robustness(args.env, args.policy, levels, families, args.episodes, args.seed)
+    if args.families is None:
+        families = () if args.field else tuple(FAMILIES)
+    else:
+        families = tuple(f for f in args.families.split(",") if f)
+    result = robustness(
+        args.env,
+        args.policy,
+        levels,
+        families,
+        args.episodes,
+        args.seed,
+        fields=tuple(args.field or ()),
+        over=args.over,
+    )
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     with open(out.with_suffix(".json"), "w") as f:

@@ -4,7 +4,8 @@
 //! The batch owns its envs and, for `threads > 1`, a [`WorkerPool`] of `threads - 1` workers that poll
 //! for the next call for a while instead of sleeping at once: a step splits the envs into `threads` contiguous chunks,
 //! and the calling thread and the workers each claim one (a worker that wakes late leaves its chunk to
-//! whichever thread is free first).
+//! whichever thread is free first). Where the host keeps the workers from running, a gate
+//! (`parallel_gate`) has the calling thread step the chunks alone for a while.
 //! `step` validates the whole batch first
 //! (shapes, non-finite actions, envs that need a reset), so on error nothing has been stepped, then steps
 //! every env in parallel writing into caller-owned, row-major buffers. Env `i` is seeded with `seed + i`
@@ -12,9 +13,11 @@
 //! Autoreset is left to the caller ([`BatchEnv::reset_one`]); each env keeps the [`StepInfo`] of its
 //! last reset or step ([`Env::info`]) for info dicts.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
+use std::time::Instant;
 
+use super::parallel_gate::ParallelGate;
 use super::worker_pool::WorkerPool;
 use super::{Env, EnvConfig, ResetOptions, StepInfo, ACTION_SIZE};
 use crate::error::{Error, Result};
@@ -25,6 +28,8 @@ pub struct BatchEnv {
     envs: Vec<Env>,
     /// `threads - 1` workers beside the calling thread; `None` for one thread.
     pool: Option<WorkerPool>,
+    /// Whether the next call uses the pool: not while the host keeps its workers from running.
+    gate: ParallelGate,
     threads: usize,
     obs_size: usize,
 }
@@ -69,6 +74,7 @@ impl BatchEnv {
         Ok(Self {
             envs,
             pool,
+            gate: ParallelGate::default(),
             threads,
             obs_size,
         })
@@ -153,9 +159,11 @@ impl BatchEnv {
     /// The first (lowest-index) reset error.
     pub fn reset_all_with(&mut self, seed: u64, options: ResetOptions) -> Result<()> {
         let mut items: Vec<(usize, &mut Env)> = self.envs.iter_mut().enumerate().collect();
-        run_items(self.pool.as_mut(), &mut items, |(i, env)| {
-            env.reset(seed.wrapping_add(*i as u64), options).map(|_| ())
-        })
+        run_items(
+            self.pool.as_mut().map(|p| (p, &mut self.gate)),
+            &mut items,
+            |(i, env)| env.reset(seed.wrapping_add(*i as u64), options).map(|_| ()),
+        )
     }
 
     /// Resets env `i` with `seed` (the caller's autoreset).
@@ -318,14 +326,18 @@ impl BatchEnv {
                 },
             )
             .collect();
-        run_items(self.pool.as_mut(), &mut items, |item| {
-            let r = item.env.step(item.action)?;
-            item.obs.copy_from_slice(item.env.observation());
-            *item.reward = r.reward;
-            *item.terminated = r.terminated;
-            *item.truncated = r.truncated;
-            Ok(())
-        })
+        run_items(
+            self.pool.as_mut().map(|p| (p, &mut self.gate)),
+            &mut items,
+            |item| {
+                let r = item.env.step(item.action)?;
+                item.obs.copy_from_slice(item.env.observation());
+                *item.reward = r.reward;
+                *item.terminated = r.terminated;
+                *item.truncated = r.truncated;
+                Ok(())
+            },
+        )
     }
 }
 
@@ -342,32 +354,111 @@ struct StepItem<'a> {
 /// Runs `work` on every item, in contiguous chunks, one per thread of `pool` (none: all on the calling
 /// thread). A thread takes the next unclaimed chunk until none is left, so a worker that wakes late
 /// leaves its chunk to one that is free. Each chunk runs to its first error; the lowest-index error is
-/// returned (the same for every thread count).
+/// returned (the same for every thread count). While the gate says the pool's calls are slower than
+/// the calling thread alone ([`ParallelGate`]), the calling thread runs the same chunks by itself.
 fn run_items<T: Send>(
-    pool: Option<&mut WorkerPool>,
+    pool: Option<(&mut WorkerPool, &mut ParallelGate)>,
     items: &mut [T],
     work: impl Fn(&mut T) -> Result<()> + Sync,
 ) -> Result<()> {
-    let Some(pool) = pool.filter(|_| items.len() > 1) else {
+    let Some((pool, gate)) = pool.filter(|_| items.len() > 1) else {
         return items.iter_mut().try_for_each(work);
     };
+    let total = items.len();
     // Contiguous chunks, not envs claimed one at a time: measured 1.90 against 1.75 times one thread
     // at N = 8 (criterion `batch/step`), each thread's envs staying in its own cache.
-    let size = items.len().div_ceil(pool.threads());
+    let size = total.div_ceil(pool.threads());
     // One lock per chunk, taken once by the thread that claims it: uncontended, no unsafe aliasing.
     let chunks: Vec<Mutex<(&mut [T], Result<()>)>> = items
         .chunks_mut(size)
         .map(|chunk| Mutex::new((chunk, Ok(()))))
         .collect();
-    let next = AtomicUsize::new(0);
-    pool.run(&|| {
-        while let Some(chunk) = chunks.get(next.fetch_add(1, Ordering::Relaxed)) {
-            let mut chunk = chunk.lock().unwrap_or_else(|e| e.into_inner());
-            let (items, result) = &mut *chunk;
-            *result = items.iter_mut().try_for_each(&work);
-        }
-    });
+    let run_chunk = |chunk: &Mutex<(&mut [T], Result<()>)>| {
+        let mut chunk = chunk.lock().unwrap_or_else(|e| e.into_inner());
+        let (items, result) = &mut *chunk;
+        *result = items.iter_mut().try_for_each(&work);
+        items.len()
+    };
+    if gate.parallel() {
+        // The calling thread times its own chunks: its time per item, times the items, is what it
+        // would have taken alone.
+        let caller = std::thread::current().id();
+        let (caller_nanos, caller_items) = (AtomicU64::new(0), AtomicUsize::new(0));
+        let next = AtomicUsize::new(0);
+        let start = Instant::now();
+        pool.run(&|| {
+            let on_caller = std::thread::current().id() == caller;
+            while let Some(chunk) = chunks.get(next.fetch_add(1, Ordering::Relaxed)) {
+                let t0 = on_caller.then(Instant::now);
+                let n = run_chunk(chunk);
+                if let Some(t0) = t0 {
+                    caller_nanos.fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
+                    caller_items.fetch_add(n, Ordering::Relaxed);
+                }
+            }
+        });
+        let wall = start.elapsed().as_secs_f64();
+        let n = caller_items.into_inner();
+        let per_item = caller_nanos.into_inner() as f64 * 1e-9 / n.max(1) as f64;
+        gate.record(wall, (n > 0).then_some(per_item * total as f64));
+    } else {
+        chunks.iter().for_each(|chunk| {
+            run_chunk(chunk);
+        });
+    }
     chunks
         .into_iter()
         .try_for_each(|chunk| chunk.into_inner().unwrap_or_else(|e| e.into_inner()).1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::task::TaskVariant;
+
+    /// Steps `batch` `steps` times with fixed varied actions, resetting ended envs; the observations.
+    fn run(batch: &mut BatchEnv, steps: usize) -> Vec<f32> {
+        let n = batch.len();
+        let size = batch.obs_size();
+        let (mut obs, mut reward) = (vec![0.0; n * size], vec![0.0; n]);
+        let (mut terminated, mut truncated) = (vec![false; n], vec![false; n]);
+        let actions: Vec<f32> = (0..n * ACTION_SIZE)
+            .map(|k| (k % 7) as f32 * 0.05 - 0.15)
+            .collect();
+        batch.reset_all(11).unwrap();
+        let mut out = Vec::new();
+        for _ in 0..steps {
+            batch
+                .step(
+                    &actions,
+                    &mut obs,
+                    &mut reward,
+                    &mut terminated,
+                    &mut truncated,
+                )
+                .unwrap();
+            for i in 0..n {
+                if terminated[i] || truncated[i] {
+                    batch.reset_one(i, 100 + i as u64).unwrap();
+                }
+            }
+            out.extend_from_slice(&obs);
+        }
+        out
+    }
+
+    /// In a serial spell the calling thread steps the pool's chunks alone: the same episodes.
+    #[test]
+    fn a_serial_spell_steps_like_the_pool_and_like_one_thread() {
+        let config =
+            EnvConfig::from_overrides(TaskVariant::Trace, r#"{"max_episode_steps": 17}"#).unwrap();
+        let mut one = BatchEnv::new(config.clone(), 5, 1).unwrap();
+        let mut pooled = BatchEnv::new(config.clone(), 5, 3).unwrap();
+        let mut spell = BatchEnv::new(config, 5, 3).unwrap();
+        spell.gate.force_spell(u32::MAX);
+        let reference = run(&mut one, 40);
+        assert_eq!(run(&mut pooled, 40), reference);
+        assert_eq!(run(&mut spell, 40), reference);
+        assert!(!spell.gate.parallel(), "still in its spell");
+    }
 }

@@ -29,6 +29,7 @@ mod failure;
 mod info;
 mod model;
 pub mod observation;
+mod parallel_gate;
 pub mod perturbation;
 mod preset_keyword;
 pub(crate) mod reset;

@@ -189,3 +189,6 @@ def test_robustness_field_sweep_over_a_preset(tmp_path) -> None:
     assert sweep["rows"][1]["perturbation"] == {"preset": "mild", "tube_length_spread": 0.2}
     robustness.plot(result, tmp_path / "fields.png")
     assert (tmp_path / "fields.png").stat().st_size > 1000
+    # Presets only (no family, no field) still plots its one row of axes.
+    robustness.plot(result | {"fields": {}}, tmp_path / "presets.png")
+    assert (tmp_path / "presets.png").stat().st_size > 1000

@@ -180,14 +180,14 @@ def plot(result: dict[str, Any], path: str | Path) -> None:
     import matplotlib.pyplot as plt
 
     fields = result.get("fields", {})
-    groups = [("families", result["families"], "level (× the mild preset's value)", "level")]
+    # One row of axes per group: (series by label, x-axis label, the rows' x key).
+    levels = (result["families"], "level (× the mild preset's value)", "level")
+    groups = [levels] if result["families"] or not fields else []
     for name, sweep in fields.items():
-        groups.append(("field", {name: sweep["rows"]}, f"{name} (over {sweep['over']!r})", "value"))
-    if not result["families"]:
-        groups = groups[1:]
+        groups.append(({name: sweep["rows"]}, f"{name} (over {sweep['over']!r})", "value"))
     fig, axes = plt.subplots(len(groups), 2, figsize=(10, 4 * len(groups)), squeeze=False)
     traced = False
-    for (_, series, xlabel, xkey), (ax_s, ax_e) in zip(groups, axes, strict=True):
+    for (series, xlabel, xkey), (ax_s, ax_e) in zip(groups, axes, strict=True):
         for label, rows in series.items():
             x = [r[xkey] for r in rows]
             ax_s.plot(x, [100 * r["success_rate"] for r in rows], "o-", label=label)

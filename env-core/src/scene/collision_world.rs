@@ -156,14 +156,7 @@ pub fn build_collision_world_with(
         }
     }
     let tube_index = geoms.len();
-    geoms.push(GeomDesc::new(
-        "tube",
-        Group::Tube,
-        Shape::Capsule {
-            half_length: 0.5 * tube.length,
-            radius: tube.radius,
-        },
-    ));
+    geoms.push(GeomDesc::new("tube", Group::Tube, tube_shape(tube)));
     let floor = geoms.len();
     geoms.push(GeomDesc::new("floor", Group::Floor, Shape::HalfSpace));
     let first_obstacle = geoms.len();
@@ -198,6 +191,15 @@ pub fn build_collision_world_with(
             obstacles: first_obstacle..first_obstacle + obstacles.len(),
         },
     ))
+}
+
+/// The tube's collision shape: a capsule along its axis, as long as `tube` (for a tube of another
+/// length, as a mismatch draws, the same function gives the shape to swap in).
+pub fn tube_shape(tube: &TubeModel) -> Shape {
+    Shape::Capsule {
+        half_length: 0.5 * tube.length,
+        radius: tube.radius,
+    }
 }
 
 /// Tube capsule pose: the capsule's z along the tube's x axis.

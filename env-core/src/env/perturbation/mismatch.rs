@@ -1,20 +1,21 @@
 //! Model mismatch: the plant of one episode differs from the nominal model that the configuration
 //! (and so the expert) describes. The tube's mass and length are scaled (in the physics' copy of the
 //! configuration, the length also in the world's collision model; a longer tube of the same
-//! cross-section weighs more, so its mass follows its length); each gripper carries an unmodelled payload (a weight at its tool centre point);
-//! each joint has Coulomb friction (smoothed over ±[`FRICTION_SMOOTHING`]); the joints' armature and
-//! the joint controllers' gains are scaled per joint (in the world's model, from the nominal values
-//! each reset, so no episode inherits another's).
+//! cross-section weighs more, so its mass follows its length); each gripper carries an unmodelled
+//! payload (a weight at its tool centre point); each joint has Coulomb friction (smoothed over
+//! ±[`FRICTION_SMOOTHING`]); the joints' armature and the joint controllers' gains are scaled per
+//! joint (in the world's model, from the nominal values each reset, so no episode inherits
+//! another's).
 
 use nalgebra::Vector3;
 
-use crate::collision::Shape;
 use crate::control::CascadePidGains;
 use crate::env::config::EnvConfig;
 use crate::env::state::SimState;
 use crate::env::world::World;
 use crate::model::NQ;
 use crate::scene::avatar::GRAVITY;
+use crate::scene::collision_world::tube_shape;
 use crate::scene::tube::TubeModel;
 
 /// Joint speed over which the Coulomb friction ramps up (tanh; rad/s): smooth enough that the
@@ -72,10 +73,7 @@ pub(crate) fn apply_to_model(world: &mut World, config: &EnvConfig, state: &SimS
     }
     model.pid_gains = pid;
     let tube = model.geoms.tube;
-    let shape = Shape::Capsule {
-        half_length: 0.5 * episode_tube(config, state).length,
-        radius: config.tube.radius,
-    };
+    let shape = tube_shape(&episode_tube(config, state));
     if model.collision.geoms()[tube].shape != shape {
         model
             .collision

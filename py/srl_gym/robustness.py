@@ -202,7 +202,8 @@ def plot(result: dict[str, Any], path: str | Path) -> None:
             ylabel="largest y–z tracing error (mm)",
             title="worst (circles) and median (squares) episode",
         )
-        ax_s.legend(fontsize=8)
+        if series:
+            ax_s.legend(fontsize=8)
     for _, ax_e in axes:
         if traced:
             ax_e.axhline(20, color="grey", ls=":", lw=1)
